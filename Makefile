@@ -1,0 +1,27 @@
+# The two commands of the README: `make demo` and `make test`. Both install what is missing
+# (Debian 12, apt), configure and build first.
+BUILD ?= build
+JOBS ?= $(shell nproc)
+UNSCATTER = $(BUILD)/driver/unscatter
+
+.PHONY: deps build demo test bench clean format
+
+deps:
+	bash packaging/install-deps.sh
+
+build: deps
+	cmake -S . -B $(BUILD) -DCMAKE_BUILD_TYPE=Release
+	cmake --build $(BUILD) -j$(JOBS)
+
+demo: build
+	$(UNSCATTER) demo-model --out $(BUILD)/demo-model
+	$(UNSCATTER) print $(BUILD)/demo-model/demo.obj --up z --profile j750 --out out/demo --force
+
+test: build
+	cd $(BUILD) && ctest --output-on-failure -j$(JOBS) --timeout 900
+
+clean:
+	rm -rf $(BUILD) out
+
+format:
+	clang-format -i $$(git ls-files '*.cpp' '*.h')

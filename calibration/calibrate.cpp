@@ -1,0 +1,356 @@
+#include "calibration/calibrate.h"
+
+#include <algorithm>
+#include <cctype>
+#include <charconv>
+#include <chrono>
+#include <cstdio>
+#include <fstream>
+#include <ostream>
+#include <regex>
+#include <sstream>
+#include <string_view>
+
+#include <nlohmann/json.hpp>
+
+#include "core/color/color.h"
+#include "core/common/error.h"
+#include "formats/cmykw_table_io.h"
+#include "formats/profile_json.h"
+
+namespace unscatter {
+
+namespace {
+
+namespace fs = std::filesystem;
+
+// DESIGN section 3: linear display values are clamped here before inverting R, so that a
+// channel a material does not reflect at all (cyan's red) still gets a finite albedo.
+constexpr double kMinDisplayLinear = 0.001;
+
+std::string lower(std::string_view s) {
+  std::string out(s);
+  for (char& c : out) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  return out;
+}
+
+std::string_view trim(std::string_view s) {
+  const size_t begin = s.find_first_not_of(" \t\r");
+  if (begin == std::string_view::npos) return {};
+  const size_t end = s.find_last_not_of(" \t\r");
+  return s.substr(begin, end - begin + 1);
+}
+
+bool parse_int(std::string_view text, int& out) {
+  const auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), out);
+  return !text.empty() && ec == std::errc() && end == text.data() + text.size();
+}
+
+// Quotes a command-line word for a POSIX shell when it needs quoting.
+std::string shell_word(const std::string& word) {
+  const bool plain = !word.empty() && std::all_of(word.begin(), word.end(), [](char c) {
+    return std::isalnum(static_cast<unsigned char>(c)) ||
+           std::string_view("-_./=:+,").find(c) != std::string_view::npos;
+  });
+  if (plain) return word;
+  std::string quoted = "'";
+  for (char c : word) quoted += c == '\'' ? std::string("'\\''") : std::string(1, c);
+  return quoted + "'";
+}
+
+std::string rebuilt_command(const CalibrateOptions& o) {
+  std::string command = "unscatter calibrate --base " + shell_word(o.base) + " --out " +
+                        shell_word(o.out.generic_string()) + " --table-size " +
+                        std::to_string(o.table_size) + " --mixture-levels " +
+                        std::to_string(o.mixture_levels);
+  if (o.reflectance_model != ReflectanceModel::ElekEq4)
+    command += std::string(" --reflectance ") + reflectance_model_name(o.reflectance_model);
+  if (!o.patches.empty()) command += " --patches " + shell_word(o.patches.generic_string());
+  if (o.seed != 0) command += " --seed " + std::to_string(o.seed);
+  if (!o.id.empty()) command += " --id " + shell_word(o.id);
+  if (!o.name.empty()) command += " --name " + shell_word(o.name);
+  return command;
+}
+
+// A profile id from a file stem: lower case, anything outside [a-z0-9._-] becomes '-'.
+std::string id_from_stem(const std::string& stem) {
+  std::string id = lower(stem);
+  for (char& c : id)
+    if (!(std::isalnum(static_cast<unsigned char>(c)) || c == '.' || c == '_' || c == '-')) c = '-';
+  return id.empty() ? std::string("calibrated") : id;
+}
+
+bool same_file(const fs::path& a, const fs::path& b) {
+  std::error_code ec;
+  return fs::equivalent(a, b, ec) && !ec;
+}
+
+// What to write as "inherits" so that the loader, which looks for "<inherits>.json" beside the
+// child and then in the profile folders, finds exactly `base`: its bare name when that lookup
+// lands on it (the shipped case), else its path relative to the child's folder.
+std::string inherits_value(const fs::path& base, const fs::path& out,
+                           const std::vector<fs::path>& dirs) {
+  const std::string name = base.stem().string();
+  std::vector<fs::path> candidates{out.parent_path() / (name + ".json")};
+  for (auto it = dirs.rbegin(); it != dirs.rend(); ++it)
+    candidates.push_back(*it / (name + ".json"));
+  for (const fs::path& c : candidates) {
+    std::error_code ec;
+    if (!fs::is_regular_file(c, ec)) continue;
+    if (same_file(c, base)) return name;
+    break;
+  }
+  const fs::path base_abs = fs::absolute(base);
+  const fs::path out_dir = fs::absolute(out).parent_path();
+  fs::path relative = base_abs.lexically_relative(out_dir);
+  const fs::path target = relative.empty() ? base_abs : relative;
+  return (target.parent_path() / target.stem()).generic_string();
+}
+
+// nlohmann prints one array element per line; number triples read better on one line, as in
+// the hand-written base profiles.
+std::string compact_number_arrays(const std::string& text) {
+  static const std::regex number_array(
+      R"(\[\s*(-?[0-9][0-9.eE+-]*(\s*,\s*-?[0-9][0-9.eE+-]*)*)\s*\])");
+  std::string out;
+  size_t last = 0;
+  for (auto it = std::sregex_iterator(text.begin(), text.end(), number_array);
+       it != std::sregex_iterator(); ++it) {
+    const std::smatch& m = *it;
+    out.append(text, last, static_cast<size_t>(m.position()) - last);
+    std::string joined;
+    std::istringstream parts(m[1].str());
+    for (std::string part; std::getline(parts, part, ',');) {
+      if (!joined.empty()) joined += ", ";
+      const size_t first = part.find_first_not_of(" \t\r\n");
+      const size_t final = part.find_last_not_of(" \t\r\n");
+      joined += part.substr(first, final - first + 1);
+    }
+    out += "[" + joined + "]";
+    last = static_cast<size_t>(m.position() + m.length());
+  }
+  out.append(text, last, std::string::npos);
+  return out;
+}
+
+// Writes through a temporary sibling and a rename, so that an interrupted calibration never
+// leaves a half-written profile or table where the loader would find it.
+template <typename WriteFn>
+void write_atomically(const fs::path& path, WriteFn write) {
+  fs::path temporary = path;
+  temporary += ".partial";
+  try {
+    write(temporary);
+    fs::rename(temporary, path);
+  } catch (const fs::filesystem_error& e) {
+    std::error_code ignored;
+    fs::remove(temporary, ignored);
+    throw OutputError(path.string() + ": " + e.code().message());
+  } catch (...) {
+    std::error_code ignored;
+    fs::remove(temporary, ignored);
+    throw;
+  }
+}
+
+}  // namespace
+
+const char* reflectance_model_name(ReflectanceModel model) {
+  return model == ReflectanceModel::MonteCarlo ? "monte-carlo" : "elek2017-eq4";
+}
+
+ReflectanceModel parse_reflectance_model(const std::string& name) {
+  if (name == "elek2017-eq4") return ReflectanceModel::ElekEq4;
+  if (name == "monte-carlo") return ReflectanceModel::MonteCarlo;
+  throw Error("reflectance model '" + name + "' is not one of 'elek2017-eq4', 'monte-carlo'");
+}
+
+ReflectanceCurve calibration_curve(const CalibrateOptions& options) {
+  if (options.reflectance_model == ReflectanceModel::ElekEq4) return ReflectanceCurve::eq4();
+  if (options.monte_carlo_curve.empty())
+    throw Error(
+        "reflectance model 'monte-carlo' needs the tabulated R_mc curve, which this build does "
+        "not have yet; use 'elek2017-eq4'");
+  return ReflectanceCurve::from_table(options.monte_carlo_curve);
+}
+
+glm::dvec3 albedo_from_display(const ReflectanceCurve& curve, const std::array<int, 3>& srgb8) {
+  glm::dvec3 linear = srgb8_to_linear(srgb8[0], srgb8[1], srgb8[2]);
+  for (int c = 0; c < 3; ++c) linear[c] = std::max(linear[c], kMinDisplayLinear);
+  return curve.inverse(linear);
+}
+
+std::map<MaterialRole, std::array<int, 3>> read_patch_colors(const fs::path& csv,
+                                                             const PrinterProfile& profile) {
+  std::ifstream in(csv, std::ios::binary);
+  if (!in) throw InputError(csv.string() + ": cannot open the patch colour file");
+  std::map<MaterialRole, std::array<int, 3>> colors;
+  std::string line;
+  int line_number = 0;
+  bool seen_data = false;
+  const auto fail = [&](const std::string& what) {
+    throw InputError(csv.string() + ":" + std::to_string(line_number) + ": " + what);
+  };
+  while (std::getline(in, line)) {
+    ++line_number;
+    const std::string_view text = trim(line);
+    if (text.empty() || text.front() == '#') continue;
+    std::vector<std::string_view> fields;
+    for (std::string_view rest = text;;) {
+      const size_t comma = rest.find(',');
+      fields.push_back(trim(rest.substr(0, comma)));
+      if (comma == std::string_view::npos) break;
+      rest.remove_prefix(comma + 1);
+    }
+    int probe = 0;
+    // A first line whose R is not a number is a header such as "material,R,G,B".
+    if (!seen_data && fields.size() >= 2 && !parse_int(fields[1], probe)) {
+      seen_data = true;
+      continue;
+    }
+    seen_data = true;
+    if (fields.size() != 4)
+      fail("expected 4 fields \"material,R,G,B\", found " + std::to_string(fields.size()));
+    const std::string key = lower(fields[0]);
+    const Material* found = nullptr;
+    for (const Material& m : profile.materials)
+      if (key == role_name(m.role) || key == lower(m.name)) found = &m;
+    if (!found) {
+      std::string known;
+      for (MaterialRole role : kMixingRoles)
+        known += (known.empty() ? "" : ", ") + std::string(role_name(role)) + " (" +
+                 profile.material(role).name + ")";
+      fail("unknown material '" + std::string(fields[0]) + "' (known: " + known + ")");
+    }
+    if (found->role == MaterialRole::Clear)
+      fail("the clear material is not calibrated from a patch: it does not scatter");
+    std::array<int, 3> rgb{};
+    for (size_t c = 0; c < 3; ++c)
+      if (!parse_int(fields[c + 1], rgb[c]) || rgb[c] < 0 || rgb[c] > 255)
+        fail(std::string("channel ") + "RGB"[c] + ": '" + std::string(fields[c + 1]) +
+             "' is not an integer in 0..255");
+    if (!colors.emplace(found->role, rgb).second)
+      fail(std::string("a second patch for ") + role_name(found->role));
+  }
+  return colors;
+}
+
+CalibrationResult calibrate(const CalibrateOptions& options, Interrupter& interrupter,
+                            std::ostream* log) {
+  if (options.out.empty()) throw OutputError("calibrate: no output profile given (--out)");
+  if (options.table_size < 2 || options.table_size > 256)
+    throw Error("calibrate: table size " + std::to_string(options.table_size) +
+                " is not in [2, 256]");
+  if (options.mixture_levels < 2 || options.mixture_levels > 40)
+    throw Error("calibrate: mixture levels " + std::to_string(options.mixture_levels) +
+                " is not in [2, 40]");
+  const std::vector<fs::path> dirs =
+      options.profile_dirs.empty() ? default_profile_dirs() : options.profile_dirs;
+  const fs::path base_path = find_profile(options.base, dirs);
+  if (same_file(base_path, options.out))
+    throw OutputError(options.out.string() +
+                      ": is the base profile itself; a calibration writes a new profile that "
+                      "inherits it");
+  PrinterProfile profile = load_profile(base_path, dirs, ProfileUse::Base);
+  if (log) *log << "base profile " << profile.id << " (" << base_path.string() << ")\n";
+
+  const ReflectanceCurve curve = calibration_curve(options);
+  const auto patches = options.patches.empty() ? std::map<MaterialRole, std::array<int, 3>>{}
+                                               : read_patch_colors(options.patches, profile);
+
+  CalibrationResult result;
+  for (size_t i = 0; i < kMixingRoles.size(); ++i) {
+    Material& m = profile.materials[static_cast<size_t>(profile.material_index(kMixingRoles[i]))];
+    if (auto it = patches.find(m.role); it != patches.end()) m.display_srgb = it->second;
+    m.albedo = albedo_from_display(curve, m.display_srgb);
+    result.display_srgb[i] = m.display_srgb;
+    result.albedo[i] = m.albedo;
+    if (log) {
+      char line[160];
+      std::snprintf(line, sizeof line, "  %-8s %-16s display %3d %3d %3d  albedo %.6f %.6f %.6f\n",
+                    role_name(m.role), m.name.c_str(), m.display_srgb[0], m.display_srgb[1],
+                    m.display_srgb[2], m.albedo.x, m.albedo.y, m.albedo.z);
+      *log << line;
+    }
+  }
+
+  const auto start = std::chrono::steady_clock::now();
+  result.table =
+      build_cmykw_table(profile, curve, options.mixture_levels, options.table_size, interrupter);
+  result.table_seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  if (log) {
+    char line[160];
+    std::snprintf(line, sizeof line,
+                  "RGB -> CMYKW table: %d^3 nodes from %zu mixtures (%d levels), %s, %.1f s\n",
+                  options.table_size, cmykw_mixture_grid(options.mixture_levels).size(),
+                  options.mixture_levels, reflectance_model_name(options.reflectance_model),
+                  result.table_seconds);
+    *log << line;
+  }
+
+  // Files: PROFILE.json and PROFILE.data/cmykw_table.tsv beside it.
+  const fs::path out_dir = options.out.parent_path();
+  const std::string stem = options.out.stem().string();
+  const std::string table_relative = stem + ".data/cmykw_table.tsv";
+  result.profile_path = options.out;
+  result.table_path = out_dir / (stem + ".data") / "cmykw_table.tsv";
+  const std::string id = options.id.empty() ? id_from_stem(stem) : options.id;
+  const std::string command = options.command.empty() ? rebuilt_command(options) : options.command;
+  try {
+    fs::create_directories(result.table_path.parent_path());
+  } catch (const fs::filesystem_error& e) {
+    throw OutputError(result.table_path.parent_path().string() + ": " + e.code().message());
+  }
+
+  const std::string comment = "RGB -> CMYKW table of profile " + id + "\n" + command;
+  write_atomically(result.table_path,
+                   [&](const fs::path& path) { write_cmykw_table(result.table, path, comment); });
+
+  nlohmann::ordered_json doc;
+  doc["id"] = id;
+  doc["name"] = options.name.empty() ? profile.name + " (calibrated)" : options.name;
+  doc["inherits"] = inherits_value(base_path, options.out, dirs);
+  nlohmann::ordered_json materials = nlohmann::ordered_json::object();
+  for (size_t i = 0; i < kMixingRoles.size(); ++i) {
+    nlohmann::ordered_json m;
+    // Measured colours are part of what this profile was calibrated from: keep them in it.
+    if (patches.count(kMixingRoles[i]))
+      m["display_srgb"] = {result.display_srgb[i][0], result.display_srgb[i][1],
+                           result.display_srgb[i][2]};
+    m["albedo"] = {result.albedo[i].x, result.albedo[i].y, result.albedo[i].z};
+    materials[role_name(kMixingRoles[i])] = m;
+  }
+  doc["materials"] = materials;
+  doc["mapping"] = {{"reflectance_model", reflectance_model_name(options.reflectance_model)},
+                    {"mixture_levels", options.mixture_levels},
+                    {"table", table_relative}};
+  doc["calibration"] = {{"command", command},
+                        {"seed", options.seed},
+                        {"display_colors", options.patches.empty()
+                                               ? std::string("DESIGN section 3")
+                                               : "patches " + options.patches.filename().string()},
+                        {"table_size", options.table_size}};
+  const std::string text = compact_number_arrays(doc.dump(2)) + "\n";
+  write_atomically(result.profile_path, [&](const fs::path& path) {
+    std::ofstream out(path, std::ios::binary);
+    out << text;
+    out.flush();
+    if (!out) throw OutputError(path.string() + ": write failed");
+  });
+
+  // The written profile must load for printing, table and all; a failure here names the key.
+  load_profile(result.profile_path, dirs, ProfileUse::Print);
+  if (log)
+    *log << "wrote " << result.profile_path.string() << " and " << result.table_path.string()
+         << "\n";
+  return result;
+}
+
+int calibrate_command(const CalibrateOptions& options, std::ostream& log,
+                      Interrupter& interrupter) {
+  calibrate(options, interrupter, &log);
+  return 0;
+}
+
+}  // namespace unscatter

@@ -1,0 +1,88 @@
+#pragma once
+// `unscatter calibrate`: from a base profile (and optionally measured patch colours) to a
+// calibrated child profile: per-material albedos, inverted from the thick-slab reflectance curve
+// at each material's display colour, and the RGB -> CMYKW look-up table built from them
+// (DESIGN section 3, "Reference optical parameters", and section 4, Halftone).
+//
+// The host wires it as
+//   unscatter calibrate --base NAME|PATH --out PROFILE.json [--table-size N]
+//       [--mixture-levels N] [--patches CSV] [--reflectance elek2017-eq4|monte-carlo] [--seed N]
+//       [--id ID] [--name TEXT]
+// filling CalibrateOptions and calling calibrate_command().
+#include <array>
+#include <cstdint>
+#include <filesystem>
+#include <iosfwd>
+#include <map>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include <glm/vec3.hpp>
+
+#include "core/common/interrupter.h"
+#include "core/halftone/cmykw_mixture.h"
+#include "core/profile/printer_profile.h"
+
+namespace unscatter {
+
+/// What `unscatter calibrate` needs. Defaults are those of the shipped j750 profile.
+struct CalibrateOptions {
+  std::string base = "polyjet-base";  ///< base profile: a name (looked up in profile_dirs) or path
+  std::filesystem::path out;          ///< the calibrated profile to write, e.g. "my-j750.json"
+  std::vector<std::filesystem::path> profile_dirs;  ///< empty: default_profile_dirs()
+  ReflectanceModel reflectance_model = ReflectanceModel::ElekEq4;
+  /// R_mc as (albedo, R) pairs; required when reflectance_model is MonteCarlo.
+  std::vector<std::pair<double, double>> monte_carlo_curve;
+  int mixture_levels = 14;  ///< C, M, Y, K levels of the mixture grid
+  int table_size = 33;      ///< nodes per axis of the RGB -> CMYKW table
+  /// Optional CSV of measured thick-patch colours, "material,R,G,B" (8-bit sRGB; material is a
+  /// role such as "cyan" or a material name such as "VeroCyan-V"); overrides display_srgb.
+  std::filesystem::path patches;
+  std::uint64_t seed = 0;  ///< recorded; Eq. 4 calibration is deterministic and draws nothing
+  std::string id;          ///< id of the new profile; empty: the stem of `out`
+  std::string name;        ///< its name; empty: the base's name + " (calibrated)"
+  std::string command;     ///< command line to record; empty: rebuilt from these options
+};
+
+/// What a calibration produced.
+struct CalibrationResult {
+  std::filesystem::path profile_path;  ///< the child profile JSON written
+  std::filesystem::path table_path;    ///< its table file (in "<stem>.data/" beside it)
+  /// Display colour used and albedo found per mixing material, in Cmykw order.
+  std::array<std::array<int, 3>, kMixingMaterials> display_srgb{};
+  std::array<glm::dvec3, kMixingMaterials> albedo{};
+  CmykwTable table;
+  double table_seconds = 0.0;  ///< time spent building the table
+};
+
+/// Profile spelling of a reflectance model ("elek2017-eq4", "monte-carlo").
+const char* reflectance_model_name(ReflectanceModel model);
+/// Parses a profile spelling of a reflectance model; throws Error for anything else.
+ReflectanceModel parse_reflectance_model(const std::string& name);
+
+/// The curve the options ask for: Eq. 4, or the tabulated R_mc (Error when it is missing).
+ReflectanceCurve calibration_curve(const CalibrateOptions& options);
+
+/// Albedo per channel whose thick-slab reflectance is the linearized display colour, each
+/// linear value clamped to >= 0.001 first (so a 0 channel gets a finite albedo).
+glm::dvec3 albedo_from_display(const ReflectanceCurve& curve, const std::array<int, 3>& srgb8);
+
+/// Reads a patch CSV ("material,R,G,B"; '#' comments, blank lines and a header line allowed)
+/// against the profile's mixing materials; throws InputError naming the file and line.
+std::map<MaterialRole, std::array<int, 3>> read_patch_colors(const std::filesystem::path& csv,
+                                                             const PrinterProfile& profile);
+
+/// Calibrates and writes the child profile and its table (each written to a temporary file,
+/// then renamed), then reloads the child for printing to prove it valid. Throws ProfileError,
+/// InputError, OutputError or CancelledError; logs progress lines to `log` when given.
+CalibrationResult calibrate(const CalibrateOptions& options,
+                            Interrupter& interrupter = null_interrupter(),
+                            std::ostream* log = nullptr);
+
+/// `unscatter calibrate`: calibrate() with a summary on `log`. Returns the exit status (0);
+/// errors propagate as exceptions, for the host to report like those of any other command.
+int calibrate_command(const CalibrateOptions& options, std::ostream& log,
+                      Interrupter& interrupter = null_interrupter());
+
+}  // namespace unscatter

@@ -1,0 +1,308 @@
+#include "calibration/calibrate.h"
+
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <sstream>
+#include <string>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include "core/color/color.h"
+#include "core/common/error.h"
+#include "formats/cmykw_table_io.h"
+#include "formats/profile_json.h"
+#include "tests/test_support.h"
+
+namespace unscatter {
+namespace {
+
+namespace fs = std::filesystem;
+
+fs::path shipped_dir() {
+  return testing::source_dir() / "driver" / "profiles";
+}
+
+std::string read_file(const fs::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::ostringstream text;
+  text << in.rdbuf();
+  return text.str();
+}
+
+void write_file(const fs::path& path, const std::string& text) {
+  std::ofstream out(path, std::ios::binary);
+  out << text;
+}
+
+// Expects `call` to throw E with a message containing every one of `parts`.
+template <typename E, typename F>
+void expect_error(F call, std::initializer_list<std::string> parts) {
+  try {
+    call();
+    ADD_FAILURE() << "no exception";
+  } catch (const E& e) {
+    const std::string message = e.what();
+    for (const std::string& part : parts)
+      EXPECT_NE(message.find(part), std::string::npos) << "'" << part << "' not in: " << message;
+  }
+}
+
+// ---------------------------------------------------------------------------------------------
+// The shipped reference profile is this command's output.
+
+TEST(Calibrate, ReducedRunReproducesTheShippedJ750) {
+  const PrinterProfile shipped =
+      load_profile(shipped_dir() / "j750.json", {shipped_dir()}, ProfileUse::Print);
+  ASSERT_EQ(shipped.cmykw.size, 33);
+
+  testing::TempDir tmp;
+  CalibrateOptions options;
+  options.base = "polyjet-base";
+  options.profile_dirs = {shipped_dir()};
+  options.out = tmp.path / "j750.json";
+  options.table_size = 17;  // every other node of the shipped 33
+  options.mixture_levels = shipped.mixture_levels;
+  options.name = "Stratasys J750 (reference)";
+  std::ostringstream log;
+  ASSERT_EQ(calibrate_command(options, log), 0);
+  EXPECT_NE(log.str().find("wrote"), std::string::npos) << log.str();
+
+  const PrinterProfile reduced = load_profile(options.out, {shipped_dir()}, ProfileUse::Print);
+  EXPECT_EQ(reduced.id, "j750");
+  EXPECT_EQ(reduced.name, shipped.name);
+  EXPECT_EQ(reduced.mixture_levels, shipped.mixture_levels);
+  for (const Material& m : shipped.materials) {
+    const Material& r = reduced.material(m.role);
+    for (int c = 0; c < 3; ++c) {
+      EXPECT_NEAR(r.albedo[c], m.albedo[c], 1e-9) << role_name(m.role) << " channel " << c;
+      EXPECT_EQ(r.sigma_t[c], m.sigma_t[c]);
+    }
+  }
+
+  // Common nodes: reduced (r, g, b) = shipped (2r, 2g, 2b). Each table is fitted to its own
+  // cells, so nodes agree roughly, not exactly; what they show must agree closely.
+  const CmykwMixture model(reduced, ReflectanceCurve::eq4());
+  const size_t n = 17, N = 33;
+  double max_fraction = 0.0, sum_fraction = 0.0, max_colour = 0.0, sum_colour = 0.0;
+  for (size_t b = 0; b < n; ++b)
+    for (size_t g = 0; g < n; ++g)
+      for (size_t r = 0; r < n; ++r) {
+        const Cmykw& a = reduced.cmykw.nodes[(b * n + g) * n + r];
+        const Cmykw& s = shipped.cmykw.nodes[(2 * b * N + 2 * g) * N + 2 * r];
+        double d = 0.0;
+        for (size_t i = 0; i < kMixingMaterials; ++i)
+          d = std::max(d, double(std::abs(a[i] - s[i])));
+        max_fraction = std::max(max_fraction, d);
+        sum_fraction += d;
+        const double e = ciede2000(linear_rgb_to_lab(model.predict_linear_rgb(a)),
+                                   linear_rgb_to_lab(model.predict_linear_rgb(s)));
+        max_colour = std::max(max_colour, e);
+        sum_colour += e;
+      }
+  const double count = static_cast<double>(n * n * n);
+  std::printf(
+      "reduced vs shipped on %zu common nodes: fractions max %.4f mean %.5f; "
+      "colour dE00 max %.3f mean %.4f\n",
+      n * n * n, max_fraction, sum_fraction / count, max_colour, sum_colour / count);
+  EXPECT_LT(sum_fraction / count, 0.01);
+  EXPECT_LT(sum_colour / count, 0.25);
+  EXPECT_LT(max_colour, 3.0);
+}
+
+TEST(Calibrate, ShippedJ750RecordsHowItWasMade) {
+  const nlohmann::json doc = nlohmann::json::parse(read_file(shipped_dir() / "j750.json"));
+  EXPECT_EQ(doc.at("inherits"), "polyjet-base");
+  EXPECT_EQ(doc.at("mapping").at("reflectance_model"), "elek2017-eq4");
+  EXPECT_EQ(doc.at("mapping").at("table"), "j750.data/cmykw_table.tsv");
+  const nlohmann::json& calibration = doc.at("calibration");
+  const std::string command = calibration.at("command");
+  const int levels = doc.at("mapping").at("mixture_levels");
+  const int size = calibration.at("table_size");
+  EXPECT_NE(command.find("unscatter calibrate --base polyjet-base --out driver/profiles/j750.json"),
+            std::string::npos);
+  EXPECT_NE(command.find("--table-size " + std::to_string(size)), std::string::npos);
+  EXPECT_NE(command.find("--mixture-levels " + std::to_string(levels)), std::string::npos);
+  EXPECT_EQ(calibration.at("seed"), 0);
+  EXPECT_EQ(read_cmykw_table(shipped_dir() / "j750.data" / "cmykw_table.tsv").size, size);
+  // Small enough to ship in the repository.
+  EXPECT_LT(fs::file_size(shipped_dir() / "j750.data" / "cmykw_table.tsv"), 1500000u);
+}
+
+// ---------------------------------------------------------------------------------------------
+// Albedos
+
+TEST(Calibrate, AlbedosInvertTheCurveAtTheDisplayColours) {
+  const ReflectanceCurve R = ReflectanceCurve::eq4();
+  const glm::dvec3 white = albedo_from_display(R, {240, 240, 240});
+  EXPECT_NEAR(white.x, 0.99947, 5e-6);
+  const glm::dvec3 cyan = albedo_from_display(R, {0, 90, 158});
+  EXPECT_NEAR(cyan.x, 0.069, 1e-3);  // red 0, clamped to linear 0.001
+  EXPECT_NEAR(R(cyan.y), srgb8_to_linear(0, 90, 158).y, 1e-12);
+  EXPECT_NEAR(R(cyan.z), srgb8_to_linear(0, 90, 158).z, 1e-12);
+}
+
+TEST(Calibrate, MonteCarloNeedsItsCurve) {
+  CalibrateOptions options;
+  options.reflectance_model = ReflectanceModel::MonteCarlo;
+  expect_error<Error>([&] { calibration_curve(options); }, {"R_mc"});
+  options.monte_carlo_curve = {{0.0, 0.0}, {0.5, 0.1}, {1.0, 0.96}};
+  EXPECT_EQ(calibration_curve(options).model(), ReflectanceModel::MonteCarlo);
+  EXPECT_EQ(parse_reflectance_model("monte-carlo"), ReflectanceModel::MonteCarlo);
+  EXPECT_STREQ(reflectance_model_name(ReflectanceModel::ElekEq4), "elek2017-eq4");
+  EXPECT_THROW(parse_reflectance_model("eq4"), Error);
+}
+
+// ---------------------------------------------------------------------------------------------
+// Measured patches
+
+TEST(Calibrate, MeasuredPatchesOverrideTheDisplayColours) {
+  testing::TempDir tmp;
+  const fs::path csv = tmp.path / "patches.csv";
+  write_file(csv,
+             "# measured on a spectrophotometer, D65\n"
+             "material,R,G,B\n"
+             "white, 250, 250, 250\n"
+             "VeroCyan-V,10,95,160\n");
+  CalibrateOptions options;
+  options.profile_dirs = {shipped_dir()};
+  options.out = tmp.path / "measured.json";
+  options.table_size = 5;
+  options.mixture_levels = 6;
+  options.patches = csv;
+  const CalibrationResult result = calibrate(options);
+  const ReflectanceCurve R = ReflectanceCurve::eq4();
+  EXPECT_EQ(result.display_srgb[4], (std::array<int, 3>{250, 250, 250}));
+  EXPECT_NEAR(result.albedo[4].x, albedo_from_display(R, {250, 250, 250}).x, 1e-15);
+  EXPECT_NEAR(result.albedo[0].x, albedo_from_display(R, {10, 95, 160}).x, 1e-15);
+  // Magenta was not measured: the base's display colour stands.
+  EXPECT_EQ(result.display_srgb[1], (std::array<int, 3>{166, 33, 98}));
+
+  const PrinterProfile p = load_profile(options.out, {shipped_dir()}, ProfileUse::Print);
+  EXPECT_EQ(p.id, "measured");
+  EXPECT_EQ(p.material(MaterialRole::White).display_srgb, (std::array<int, 3>{250, 250, 250}));
+  EXPECT_EQ(p.material(MaterialRole::Clear).albedo, glm::dvec3(0.0));  // from the base
+  EXPECT_EQ(p.cmykw.size, 5);
+  const nlohmann::json doc = nlohmann::json::parse(read_file(options.out));
+  EXPECT_EQ(doc.at("calibration").at("display_colors"), "patches patches.csv");
+  EXPECT_FALSE(doc.at("materials").at("magenta").contains("display_srgb"));
+}
+
+TEST(Calibrate, BadPatchFilesNameTheLine) {
+  testing::TempDir tmp;
+  const PrinterProfile base =
+      load_profile(shipped_dir() / "polyjet-base.json", {shipped_dir()}, ProfileUse::Base);
+  const fs::path csv = tmp.path / "p.csv";
+  const auto check = [&](const std::string& text, std::initializer_list<std::string> parts) {
+    write_file(csv, text);
+    expect_error<InputError>([&] { read_patch_colors(csv, base); }, parts);
+  };
+  check("cyan,1,2,3\nteal,1,2,3\n", {"p.csv:2", "unknown material 'teal'", "magenta"});
+  check("clear,1,2,3\n", {"p.csv:1", "clear"});
+  check("cyan,1,2,300\n", {"p.csv:1", "channel B", "0..255"});
+  check("cyan,1,2\n", {"p.csv:1", "4 fields"});
+  check("cyan,1,2,3\n# again\nCyan,4,5,6\n", {"p.csv:3", "second patch for cyan"});
+  expect_error<InputError>([&] { read_patch_colors(tmp.path / "missing.csv", base); },
+                           {"missing.csv"});
+  write_file(csv, "Material, R, G, B\nBLACK, 20, 20, 22\n");
+  const auto colors = read_patch_colors(csv, base);
+  ASSERT_EQ(colors.size(), 1u);
+  EXPECT_EQ(colors.at(MaterialRole::Black), (std::array<int, 3>{20, 20, 22}));
+}
+
+// ---------------------------------------------------------------------------------------------
+// Where the child profile goes and what it inherits
+
+TEST(Calibrate, InheritsABaseOutsideTheProfileFoldersByRelativePath) {
+  testing::TempDir tmp;
+  fs::create_directories(tmp.path / "bases");
+  fs::create_directories(tmp.path / "mine");
+  fs::copy_file(shipped_dir() / "polyjet-base.json", tmp.path / "bases" / "my-base.json");
+  CalibrateOptions options;
+  options.base = (tmp.path / "bases" / "my-base.json").string();
+  options.profile_dirs = {tmp.path / "nowhere"};
+  options.out = tmp.path / "mine" / "Printer 2.json";
+  options.table_size = 3;
+  options.mixture_levels = 4;
+  calibrate(options);
+  const nlohmann::json doc = nlohmann::json::parse(read_file(options.out));
+  EXPECT_EQ(doc.at("inherits"), "../bases/my-base");
+  EXPECT_EQ(doc.at("id"), "printer-2");
+  EXPECT_TRUE(fs::is_regular_file(tmp.path / "mine" / "Printer 2.data" / "cmykw_table.tsv"));
+  const PrinterProfile p = load_profile(options.out, options.profile_dirs, ProfileUse::Print);
+  EXPECT_EQ(p.tray_mm[0], 490.0);
+  // No temporary files are left behind.
+  for (const auto& entry : fs::recursive_directory_iterator(tmp.path))
+    EXPECT_EQ(entry.path().string().find(".partial"), std::string::npos) << entry.path();
+}
+
+TEST(Calibrate, RefusesToOverwriteItsBase) {
+  testing::TempDir tmp;
+  fs::copy_file(shipped_dir() / "polyjet-base.json", tmp.path / "base.json");
+  CalibrateOptions options;
+  options.base = (tmp.path / "base.json").string();
+  options.profile_dirs = {tmp.path};
+  options.out = tmp.path / "base.json";
+  expect_error<OutputError>([&] { calibrate(options); }, {"base profile itself"});
+  options.out = tmp.path / "child.json";
+  options.table_size = 1;
+  EXPECT_THROW(calibrate(options), Error);
+}
+
+// ---------------------------------------------------------------------------------------------
+// The table file
+
+TEST(CmykwTableFile, RoundTripsToFiveDecimals) {
+  CmykwTable table;
+  table.size = 2;
+  table.nodes = {{0, 0, 0, 0, 1},
+                 {0.123456f, 0.2f, 0, 0, 0.676544f},
+                 {1, 0, 0, 0, 0},
+                 {0, 0.5f, 0.5f, 0, 0},
+                 {0.000004f, 0, 0, 0.99999f, 0.000006f},
+                 {0.2f, 0.2f, 0.2f, 0.2f, 0.2f},
+                 {0, 0, 1, 0, 0},
+                 {0, 0, 0, 1, 0}};
+  testing::TempDir tmp;
+  const fs::path path = tmp.path / "t.tsv";
+  write_cmykw_table(table, path, "two lines\nof comment");
+  const std::string text = read_file(path);
+  EXPECT_EQ(text.rfind("# two lines\n# of comment\n", 0), 0u) << text;
+  EXPECT_NE(text.find("\nsize 2\n0 0 0 0 1\n0.12346 0.2 0 0 0.67654\n"), std::string::npos) << text;
+  const CmykwTable back = read_cmykw_table(path);
+  ASSERT_EQ(back.size, 2);
+  ASSERT_EQ(back.nodes.size(), 8u);
+  for (size_t k = 0; k < 8; ++k)
+    for (size_t i = 0; i < kMixingMaterials; ++i)
+      EXPECT_NEAR(back.nodes[k][i], table.nodes[k][i], 5e-6) << k << " " << i;
+}
+
+TEST(CmykwTableFile, RejectsMalformedFilesNamingTheLine) {
+  testing::TempDir tmp;
+  const fs::path path = tmp.path / "bad.tsv";
+  const std::string good = "0 0 0 0 1\n";
+  std::string eight;
+  for (int i = 0; i < 8; ++i) eight += good;
+  const auto check = [&](const std::string& text, std::initializer_list<std::string> parts) {
+    write_file(path, text);
+    expect_error<ProfileError>([&] { read_cmykw_table(path); }, parts);
+  };
+  check("# nothing\n", {"bad.tsv:2", "size N"});
+  check("sizes 2\n" + eight, {"bad.tsv:1", "size N"});
+  check("size 1000\n", {"bad.tsv:1", "not in [2, 256]"});
+  check("# c\nsize 2\n" + good, {"bad.tsv:4", "1 of the 8"});
+  check("size 2\n" + eight + good, {"bad.tsv:10", "more than the 8"});
+  check("size 2\n0 0 0 1\n" + eight, {"bad.tsv:2", "found 4"});
+  check("size 2\n0 0 0 0 1 0\n" + eight, {"bad.tsv:2", "more than 5"});
+  check("size 2\n" + good + "0 0 x 0 1\n" + eight, {"bad.tsv:3", "not a number: \"x\""});
+  check("size 2\n" + good + good + "0 0 -0.5 0.5 1\n", {"bad.tsv:4", "-0.5", "[0, 1]"});
+  check("size 2\n" + good + "0.1 0 0 0 1\n", {"bad.tsv:3", "sum to 1.1"});
+  expect_error<ProfileError>([&] { read_cmykw_table(tmp.path / "none.tsv"); }, {"none.tsv"});
+  // Within 1e-3 of 1 is accepted, and comments may appear between nodes.
+  write_file(path, "size 2\n0 0 0 0 0.9995\n# mid\n" + eight.substr(good.size()) + "\n");
+  EXPECT_EQ(read_cmykw_table(path).nodes.size(), 8u);
+}
+
+}  // namespace
+}  // namespace unscatter

@@ -1,0 +1,28 @@
+#pragma once
+// Colour conversions: sRGB <-> linear RGB, linear RGB -> CIELAB (D65), colour differences.
+#include <glm/vec3.hpp>
+
+namespace unscatter {
+
+/// sRGB transfer function: encoded value in [0,1] to linear.
+double srgb_to_linear(double encoded);
+/// Inverse sRGB transfer function: linear value in [0,1] to encoded.
+double linear_to_srgb(double linear);
+glm::dvec3 srgb_to_linear(const glm::dvec3& encoded);
+glm::dvec3 linear_to_srgb(const glm::dvec3& linear);
+/// 8-bit sRGB (0..255 per channel) to linear RGB.
+glm::dvec3 srgb8_to_linear(int r, int g, int b);
+
+/// Linear sRGB primaries to CIE XYZ (D65, Y of white = 1).
+glm::dvec3 linear_rgb_to_xyz(const glm::dvec3& rgb);
+/// CIE XYZ to CIELAB relative to the D65 white.
+glm::dvec3 xyz_to_lab(const glm::dvec3& xyz);
+/// Linear RGB to CIELAB (D65).
+glm::dvec3 linear_rgb_to_lab(const glm::dvec3& rgb);
+
+/// CIEDE2000 colour difference between two CIELAB colours (kL = kC = kH = 1).
+double ciede2000(const glm::dvec3& lab1, const glm::dvec3& lab2);
+/// CIE94 colour difference (graphic arts weights), reference colour first.
+double cie94(const glm::dvec3& lab_reference, const glm::dvec3& lab_sample);
+
+}  // namespace unscatter

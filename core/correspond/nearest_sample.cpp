@@ -1,0 +1,103 @@
+#include "core/correspond/nearest_sample.h"
+
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+
+#include <algorithm>
+#include <cmath>
+#include <glm/geometric.hpp>
+#include <limits>
+
+#include "core/common/error.h"
+
+namespace unscatter {
+
+namespace {
+
+// For each voxel of `voxels`, the sample among its 26 neighbours' (and its own) samples that
+// lies closest to its centre. Reads the index tree only, so it runs in parallel.
+std::vector<int> closest_neighbour_samples(const SolutionGrid& grid,
+                                           const openvdb::Int32Tree& index_tree,
+                                           const std::vector<openvdb::Coord>& voxels) {
+  const double h = grid.voxel_mm;
+  std::vector<int> choice(voxels.size(), -1);
+  tbb::parallel_for(tbb::blocked_range<size_t>(0, voxels.size(), 1024),
+                    [&](const tbb::blocked_range<size_t>& range) {
+                      openvdb::Int32Grid::ConstAccessor index(index_tree);
+                      for (size_t i = range.begin(); i != range.end(); ++i) {
+                        const openvdb::Coord& c = voxels[i];
+                        const glm::vec3 centre(float(c.x() * h), float(c.y() * h),
+                                               float(c.z() * h));
+                        float best = std::numeric_limits<float>::max();
+                        int best_sample = -1;
+                        for (int dz = -1; dz <= 1; ++dz)
+                          for (int dy = -1; dy <= 1; ++dy)
+                            for (int dx = -1; dx <= 1; ++dx) {
+                              const int s = index.getValue(c.offsetBy(dx, dy, dz));
+                              if (s < 0) continue;
+                              const glm::vec3 d = grid.samples[size_t(s)].position - centre;
+                              const float dist = glm::dot(d, d);
+                              if (dist < best || (dist == best && s < best_sample)) {
+                                best = dist;
+                                best_sample = s;
+                              }
+                            }
+                        choice[i] = best_sample;
+                      }
+                    });
+  return choice;
+}
+
+}  // namespace
+
+void compute_nearest_samples(SolutionGrid& grid, double max_depth_mm, double max_height_mm,
+                             Interrupter& interrupter) {
+  const double h = grid.voxel_mm;
+  grid.nearest_sample = openvdb::Int32Grid::create(-1);
+  grid.nearest_sample->setTransform(grid.sdf->transform().copy());
+  grid.nearest_sample->setName("nearest_surface_sample");
+  auto& index_tree = grid.nearest_sample->tree();
+
+  std::vector<openvdb::Coord> front;
+  front.reserve(grid.samples.size());
+  for (size_t s = 0; s < grid.samples.size(); ++s) {
+    index_tree.setValue(grid.samples[s].voxel, int(s));
+    front.push_back(grid.samples[s].voxel);
+  }
+
+  std::vector<openvdb::Coord> assigned;
+  const int layers = int(std::ceil(std::max(max_depth_mm, max_height_mm) / h)) + 1;
+  openvdb::FloatGrid::ConstAccessor sdf(grid.sdf->tree());
+  for (int layer = 1; layer <= layers && !front.empty(); ++layer) {
+    if (interrupter.wasInterrupted(100 * layer / layers))
+      throw CancelledError("cancelled while finding nearest surface samples");
+    // Candidates: unassigned neighbours of the front inside the band, each listed once.
+    std::vector<openvdb::Coord> next;
+    {
+      openvdb::Int32Grid::Accessor index(index_tree);
+      for (const openvdb::Coord& c : front)
+        for (int dz = -1; dz <= 1; ++dz)
+          for (int dy = -1; dy <= 1; ++dy)
+            for (int dx = -1; dx <= 1; ++dx) {
+              const openvdb::Coord n = c.offsetBy(dx, dy, dz);
+              if (index.getValue(n) != -1) continue;
+              const float d = sdf.getValue(n);
+              if (d > max_height_mm || d < -max_depth_mm) continue;
+              index.setValue(n, -2);  // pending: claimed for this wavefront
+              next.push_back(n);
+            }
+    }
+    // Choose from samples assigned before this wavefront; write afterwards.
+    const std::vector<int> choice = closest_neighbour_samples(grid, index_tree, next);
+    for (size_t i = 0; i < next.size(); ++i) index_tree.setValue(next[i], choice[i]);
+    assigned.insert(assigned.end(), next.begin(), next.end());
+    front.swap(next);
+  }
+  // The wavefront only sees samples that arrived from the previous layer; one more pass over
+  // every voxel, now seeing all neighbours, fixes most of the remaining misses (where a wave
+  // from another direction brought a closer sample).
+  const std::vector<int> choice = closest_neighbour_samples(grid, index_tree, assigned);
+  for (size_t i = 0; i < assigned.size(); ++i) index_tree.setValue(assigned[i], choice[i]);
+}
+
+}  // namespace unscatter

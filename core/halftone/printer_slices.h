@@ -1,0 +1,63 @@
+#pragma once
+// The printer grid (600 x 300 DPI x 27 um block voxels) and the slice-by-slice halftoning of a
+// solution onto it: trilinear up-sampling, RGB -> CMYKW, error diffusion, clear coat. Slices are
+// produced one at a time, so the printer-resolution volume is never held whole.
+#include <cstdint>
+#include <functional>
+#include <glm/vec3.hpp>
+#include <limits>
+#include <vector>
+
+#include "core/common/interrupter.h"
+#include "core/profile/printer_profile.h"
+#include "core/voxelize/solution_grid.h"
+
+namespace unscatter {
+
+/// Label of a printer voxel without material.
+constexpr uint8_t kEmptyVoxel = 0xFF;
+
+/// Size and pitch of the printer grid of one job. Voxel (i, j, k) has its centre at
+/// ((i + 0.5) pitch_x, (j + 0.5) pitch_y, (k + 0.5) layer) in the printer frame [mm].
+struct PrinterGrid {
+  int nx = 0, ny = 0, nz = 0;
+  int object_slices = 0;  ///< slices holding the object and its coat; the rest is padding
+  double pitch_x_mm = 0.0, pitch_y_mm = 0.0, layer_mm = 0.0;
+};
+
+/// The printer grid covering an object of `object_size_mm` (its coat added on every side),
+/// with at least `min_slices` slices (empty ones padded above).
+PrinterGrid make_printer_grid(const glm::dvec3& object_size_mm, const PrinterProfile& profile,
+                              int min_slices = 30);
+
+/// One printer slice: material index into PrinterProfile::materials per voxel, or kEmptyVoxel.
+/// Row 0 is maximum y (the slice seen from above), column 0 minimum x.
+struct MaterialSlice {
+  int index = 0;  ///< k, 0 = bottom
+  int width = 0, height = 0;
+  std::vector<uint8_t> labels;
+};
+
+/// How the solution is turned into materials.
+struct HalftoneOptions {
+  /// Printer voxels deeper than this below the surface are white whatever the solution says
+  /// (the direct mode's 0.1 mm shell, cut at printer resolution); infinity: use the solution.
+  double colored_shell_mm = std::numeric_limits<double>::infinity();
+};
+
+/// Receives each finished slice. Called from worker threads, for distinct slices concurrently
+/// and in no particular order; must be thread-safe.
+using SliceSink = std::function<void(const MaterialSlice&)>;
+
+/// Halftones every slice of `printer` from the solution grid (sdf and solution colour) and hands
+/// it to `sink`. Each slice depends only on the inputs, so the result does not depend on the
+/// thread count. Throws CancelledError when the interrupter asks to stop.
+void halftone_slices(const SolutionGrid& grid, const PrinterProfile& profile,
+                     const PrinterGrid& printer, const HalftoneOptions& options,
+                     const SliceSink& sink, Interrupter& interrupter = null_interrupter());
+
+/// Halftones a single slice (exposed for tests and for streaming consumers).
+MaterialSlice halftone_slice(const SolutionGrid& grid, const PrinterProfile& profile,
+                             const PrinterGrid& printer, const HalftoneOptions& options, int k);
+
+}  // namespace unscatter

@@ -1,0 +1,76 @@
+#pragma once
+// The printer profile as the core sees it: resolution, tray, materials with optical parameters,
+// and the RGB -> CMYKW mapping. Read from JSON by formats/profile_json.h.
+#include <array>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include <glm/vec3.hpp>
+
+namespace unscatter {
+
+/// What a material is for in the colour mixture.
+enum class MaterialRole { Cyan, Magenta, Yellow, Black, White, Clear };
+
+/// The five mixing materials in the order of every CMYKW vector.
+constexpr int kMixingMaterials = 5;  // C, M, Y, K, W
+using Cmykw = std::array<float, kMixingMaterials>;
+
+/// One printing material.
+struct Material {
+  std::string name;                ///< e.g. "VeroCyan-V"
+  MaterialRole role = MaterialRole::White;
+  std::array<unsigned char, 3> label{255, 255, 255};  ///< its colour in the slice PNGs
+  glm::dvec3 sigma_t{6.0, 9.0, 24.0};                 ///< extinction per R,G,B [1/mm]
+  glm::dvec3 albedo{1.0};                             ///< single-scattering albedo per R,G,B
+  glm::dvec3 g{0.4};                                  ///< Henyey-Greenstein anisotropy per R,G,B
+  std::array<int, 3> display_srgb{255, 255, 255};     ///< sRGB of a thick patch (calibration input)
+  glm::dvec3 sigma_s() const { return sigma_t * albedo; }
+  glm::dvec3 sigma_a() const { return sigma_t - sigma_s(); }
+};
+
+/// Which reflectance curve R(albedo) of a thick slab the mapping was built with.
+enum class ReflectanceModel { ElekEq4, MonteCarlo };
+
+/// The RGB -> CMYKW look-up table: a cube of `size`^3 nodes over gamma-encoded (sRGB) RGB,
+/// node (r, g, b) at index (b * size + g) * size + r, each holding C, M, Y, K, W fractions.
+struct CmykwTable {
+  int size = 0;
+  std::vector<Cmykw> nodes;
+  /// Trilinear lookup at a linear RGB colour (clamped to [0,1]).
+  Cmykw lookup(const glm::dvec3& linear_rgb) const;
+};
+
+/// Everything unscatter knows about one printer.
+struct PrinterProfile {
+  std::string id;       ///< e.g. "j750"
+  std::string name;     ///< human-readable
+  std::string vendor;
+  std::filesystem::path source;  ///< the JSON file it was read from
+  std::array<double, 3> tray_mm{490.0, 390.0, 200.0};
+  double dpi_x = 600.0;
+  double dpi_y = 300.0;
+  double layer_mm = 0.027;
+  double clear_coat_mm = 0.12;
+  int max_colors_per_slice = 6;
+  double index_of_refraction = 1.5;
+  std::vector<Material> materials;  ///< every role exactly once
+  ReflectanceModel reflectance_model = ReflectanceModel::ElekEq4;
+  int mixture_levels = 0;  ///< C, M, Y, K levels of the mixture grid the table was built from
+  CmykwTable cmykw;
+
+  double pitch_x_mm() const { return 25.4 / dpi_x; }
+  double pitch_y_mm() const { return 25.4 / dpi_y; }
+  /// Solution-grid voxel size: the coarsest printer axis (DESIGN section 2).
+  double solution_voxel_mm() const;
+  /// The material with the given role (validated to exist).
+  const Material& material(MaterialRole role) const;
+  /// Index into `materials` of the given role.
+  int material_index(MaterialRole role) const;
+};
+
+/// Name of a role as written in profiles ("cyan", ...).
+const char* role_name(MaterialRole role);
+
+}  // namespace unscatter

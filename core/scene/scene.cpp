@@ -1,0 +1,70 @@
+#include "core/scene/scene.h"
+
+#include <cmath>
+#include <glm/common.hpp>
+#include <glm/geometric.hpp>
+#include <limits>
+
+namespace unscatter {
+
+namespace {
+
+template <typename T>
+T interpolate(const std::vector<T>& values, const glm::uvec3& t, const glm::vec3& b) {
+  return values[t.x] * b.x + values[t.y] * b.y + values[t.z] * b.z;
+}
+
+}  // namespace
+
+glm::vec3 surface_color(const Scene& scene, size_t tri, const glm::vec3& barycentric) {
+  const glm::uvec3& t = scene.triangles[tri];
+  glm::vec3 color(1.0f);
+  // A missing or out-of-range material means the glTF default material: white, untextured.
+  const int m = tri < scene.triangle_material.size() ? scene.triangle_material[tri] : -1;
+  if (m >= 0 && size_t(m) < scene.materials.size()) {
+    const SurfaceMaterial& material = scene.materials[size_t(m)];
+    color *= material.base_color_factor;
+    if (material.texture >= 0 && size_t(material.texture) < scene.textures.size() &&
+        !scene.uvs.empty())
+      color *= scene.textures[size_t(material.texture)].sample_bilinear(
+          interpolate(scene.uvs, t, barycentric));
+  }
+  if (!scene.colors.empty()) color *= interpolate(scene.colors, t, barycentric);
+  return color;
+}
+
+glm::vec3 surface_normal(const Scene& scene, size_t tri, const glm::vec3& barycentric) {
+  const glm::uvec3& t = scene.triangles[tri];
+  if (!scene.normals.empty()) {
+    const glm::vec3 n = interpolate(scene.normals, t, barycentric);
+    // Vertex normals are unit length, so a much shorter blend means they (nearly) cancel or
+    // are missing (zero); the face itself is then the better answer.
+    const float length = glm::length(n);
+    if (length > 1e-4f && std::isfinite(length)) return n / length;
+  }
+  // Double precision: triangles of a model in metres can be small enough for float's cross
+  // product to lose most of its digits.
+  const glm::dvec3 p0(scene.positions[t.x]);
+  const glm::dvec3 e1 = glm::dvec3(scene.positions[t.y]) - p0;
+  const glm::dvec3 e2 = glm::dvec3(scene.positions[t.z]) - p0;
+  const glm::dvec3 n = glm::cross(e1, e2);
+  const double length = glm::length(n);
+  // A zero-area triangle has no direction; a zero vector says so instead of inventing one.
+  if (!(length > 0.0) || !std::isfinite(length)) return glm::vec3(0.0f);
+  return glm::vec3(n / length);
+}
+
+Bounds scene_bounds(const Scene& scene) {
+  Bounds bounds;
+  if (scene.positions.empty()) return bounds;
+  bounds.min = glm::dvec3(std::numeric_limits<double>::infinity());
+  bounds.max = glm::dvec3(-std::numeric_limits<double>::infinity());
+  for (const glm::vec3& p : scene.positions) {
+    const glm::dvec3 d(p);
+    bounds.min = glm::min(bounds.min, d);
+    bounds.max = glm::max(bounds.max, d);
+  }
+  return bounds;
+}
+
+}  // namespace unscatter

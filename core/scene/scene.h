@@ -1,0 +1,51 @@
+#pragma once
+// The scene: triangles with per-vertex attributes, materials and textures, in millimetres once
+// placed in the printer frame (see placement.h).
+#include <glm/vec2.hpp>
+#include <glm/vec3.hpp>
+#include <glm/vec4.hpp>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "core/scene/texture.h"
+
+namespace unscatter {
+
+/// Surface appearance of a group of triangles: base colour factor times texture times
+/// vertex colour, all linear RGB.
+struct SurfaceMaterial {
+  std::string name;
+  glm::vec3 base_color_factor{1.0f};  ///< linear RGB (glTF baseColorFactor, OBJ Kd)
+  int texture = -1;                   ///< index into Scene::textures, -1 for none
+};
+
+/// A triangle mesh. Attribute arrays are indexed like `positions`; `normals`, `uvs` and
+/// `colors` are either empty or the same length as `positions`.
+struct Scene {
+  std::string source_path;             ///< the model file, for messages
+  std::vector<glm::vec3> positions;    ///< model units until placed, then printer-frame mm
+  std::vector<glm::vec3> normals;      ///< unit vertex normals (optional)
+  std::vector<glm::vec2> uvs;          ///< texture coordinates, glTF convention (optional)
+  std::vector<glm::vec3> colors;       ///< linear RGB vertex colours (optional)
+  std::vector<glm::uvec3> triangles;   ///< vertex indices, counter-clockwise seen from outside
+  std::vector<int> triangle_material;  ///< material per triangle (index into `materials`)
+  std::vector<SurfaceMaterial> materials;
+  std::vector<Texture> textures;
+  /// Millimetres per model unit when the file format fixes its unit (glTF: 1000).
+  std::optional<double> native_unit_mm;
+};
+
+/// Linear RGB target colour of triangle `tri` at barycentric coordinates (b0, b1, b2).
+glm::vec3 surface_color(const Scene& scene, size_t tri, const glm::vec3& barycentric);
+/// Interpolated unit normal of triangle `tri` (geometric normal where the mesh has none).
+glm::vec3 surface_normal(const Scene& scene, size_t tri, const glm::vec3& barycentric);
+/// Axis-aligned bounds of the positions.
+struct Bounds {
+  glm::dvec3 min{0.0};
+  glm::dvec3 max{0.0};
+  glm::dvec3 size() const { return max - min; }
+};
+Bounds scene_bounds(const Scene& scene);
+
+}  // namespace unscatter

@@ -1,0 +1,48 @@
+#pragma once
+// The solution grid (DESIGN section 4, §5.1): an isotropic voxel grid at the coarsest printer
+// pitch holding the signed distance to the mesh, the surface samples, each voxel's nearest
+// surface sample and the solution colour (the "desired appearance", linear RGB).
+#include <openvdb/openvdb.h>
+
+#include <cstdint>
+#include <glm/vec3.hpp>
+#include <vector>
+
+namespace unscatter {
+
+/// Where a voxel lies relative to the surface.
+enum class VoxelClass : uint8_t { Exterior, Surface, Interior };
+
+/// One surface sample: a surface voxel's closest point on the mesh.
+struct SurfaceSample {
+  glm::vec3 position{0.0f};  ///< closest point on the mesh [mm, printer frame]
+  glm::vec3 normal{0.0f, 0.0f, 1.0f};  ///< interpolated outward unit normal there
+  glm::vec3 target{1.0f};    ///< target colour, linear RGB
+  openvdb::Coord voxel;      ///< the surface voxel it belongs to
+  uint32_t triangle = 0;     ///< closest triangle of the scene
+};
+
+/// The voxelized object. Voxel (i, j, k) has its centre at (i, j, k) * voxel_mm.
+struct SolutionGrid {
+  double voxel_mm = 0.0;
+  double exterior_band_mm = 0.0;  ///< distances are exact up to this far outside
+  double interior_band_mm = 0.0;  ///< ... and this deep inside; beyond, only the sign is known
+  openvdb::FloatGrid::Ptr sdf;    ///< signed distance [mm], negative inside
+  std::vector<SurfaceSample> samples;  ///< sorted by voxel (z, then y, then x)
+  openvdb::Int32Grid::Ptr nearest_sample;  ///< index into samples; -1 where not computed
+  openvdb::Vec3SGrid::Ptr solution;        ///< solution colour; background white (1,1,1)
+
+  /// Class of a voxel from its signed distance: surface within half a voxel of the mesh.
+  VoxelClass classify(const openvdb::Coord& voxel) const;
+  /// Index-space bounding box of the active band.
+  openvdb::CoordBBox band_bounds() const;
+};
+
+/// Class of a signed distance for voxel size h: |d| <= h/2 is surface.
+inline VoxelClass classify_distance(double sdf_mm, double voxel_mm) {
+  if (sdf_mm > 0.5 * voxel_mm) return VoxelClass::Exterior;
+  if (sdf_mm < -0.5 * voxel_mm) return VoxelClass::Interior;
+  return VoxelClass::Surface;
+}
+
+}  // namespace unscatter

@@ -1,0 +1,38 @@
+#pragma once
+// Progress on the terminal: a bar with the stage name on a tty, plain lines otherwise.
+#include <atomic>
+#include <chrono>
+#include <cstdio>
+#include <mutex>
+#include <string>
+
+#include "core/common/interrupter.h"
+
+namespace unscatter {
+
+/// An interrupter that draws progress on stderr and stops when SIGINT was received.
+class CliProgress : public Interrupter {
+ public:
+  explicit CliProgress(bool quiet = false);
+  void start(const char* stage) override;
+  void end() override;
+  bool wasInterrupted(int percent = -1) override;
+  /// The stage running now (for error messages).
+  std::string stage() const;
+  /// Installs a SIGINT handler that makes wasInterrupted() return true.
+  static void install_signal_handler();
+  /// Ends the current bar line before other output.
+  void clear_line();
+
+ private:
+  void draw(int percent);
+  mutable std::mutex mutex_;
+  bool tty_;
+  bool quiet_;
+  std::string stage_;
+  int last_percent_ = -1;
+  bool line_open_ = false;
+  std::chrono::steady_clock::time_point stage_started_;
+};
+
+}  // namespace unscatter

@@ -1,0 +1,171 @@
+// Entry point of the mesh readers (dispatch by extension), image textures through
+// OpenImageIO, and the helpers the glTF and OBJ readers share.
+#include "formats/mesh_io.h"
+
+#include <OpenImageIO/imageio.h>
+
+#include <algorithm>
+#include <cctype>
+#include <cmath>
+#include <fstream>
+#include <limits>
+
+#include "core/color/color.h"
+#include "core/common/error.h"
+#include "formats/mesh_io_detail.h"
+
+namespace unscatter {
+
+namespace mesh_detail {
+
+std::string file_label(const std::filesystem::path& path) {
+  const std::string name = path.filename().string();
+  return name.empty() ? path.string() : name;
+}
+
+std::string one_line(const std::string& text) {
+  std::string out;
+  bool pending_break = false;
+  bool pending_space = false;
+  for (const char c : text) {
+    if (c == '\n' || c == '\r') {
+      pending_break = !out.empty();
+      pending_space = false;
+    } else if (std::isspace(static_cast<unsigned char>(c)) ||
+               std::iscntrl(static_cast<unsigned char>(c))) {
+      pending_space = !out.empty();
+    } else {
+      if (pending_break) {
+        // Sentences from libraries often end with a dot or colon already.
+        if (out.back() != ';' && out.back() != '.' && out.back() != ':') out += ';';
+        out += ' ';
+      } else if (pending_space) {
+        out += ' ';
+      }
+      pending_break = pending_space = false;
+      out += c;
+    }
+  }
+  return out;
+}
+
+std::string library_message(const std::string& text) {
+  std::string clean = text;
+  for (char& c : clean)
+    if (static_cast<unsigned char>(c) >= 0x7f) c = '?';
+  clean = one_line(clean);
+  constexpr size_t kMax = 300;
+  if (clean.size() > kMax) clean = clean.substr(0, kMax) + "...";
+  return clean;
+}
+
+void fail(const std::filesystem::path& path, const std::string& problem) {
+  throw InputError(file_label(path) + ": " + one_line(problem));
+}
+
+void check_input_file(const std::filesystem::path& path) {
+  std::error_code ec;
+  const auto status = std::filesystem::status(path, ec);
+  if (!std::filesystem::exists(status)) fail(path, "file not found (" + path.string() + ")");
+  if (!std::filesystem::is_regular_file(status))
+    fail(path, "not a regular file (" + path.string() + ")");
+  const auto size = std::filesystem::file_size(path, ec);
+  std::ifstream probe(path, std::ios::binary);
+  if (ec || !probe) fail(path, "cannot be read (" + path.string() + ")");
+  if (size == 0) fail(path, "empty file");
+}
+
+std::string lower_extension(const std::filesystem::path& path) {
+  std::string ext = path.extension().string();
+  std::transform(ext.begin(), ext.end(), ext.begin(),
+                 [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+  return ext;
+}
+
+float srgb_decode(float encoded) {
+  // Clamped first: stray values (16-bit rounding, float vertex colours) must not leave [0,1].
+  return float(srgb_to_linear(std::clamp(double(encoded), 0.0, 1.0)));
+}
+
+const std::array<float, 256>& srgb8_table() {
+  static const std::array<float, 256> table = [] {
+    std::array<float, 256> t{};
+    for (size_t i = 0; i < t.size(); ++i) t[i] = float(srgb_to_linear(double(i) / 255.0));
+    return t;
+  }();
+  return table;
+}
+
+int untextured_material(Scene& scene, int m, std::vector<int>& cache) {
+  if (cache.size() < scene.materials.size()) cache.resize(scene.materials.size(), -1);
+  if (cache[size_t(m)] < 0) {
+    SurfaceMaterial copy = scene.materials[size_t(m)];
+    copy.name += " (no texture coordinates)";
+    copy.texture = -1;
+    scene.materials.push_back(copy);
+    cache[size_t(m)] = int(scene.materials.size()) - 1;
+  }
+  return cache[size_t(m)];
+}
+
+}  // namespace mesh_detail
+
+using namespace mesh_detail;
+
+Scene load_mesh(const std::filesystem::path& path, Diagnostics& diagnostics) {
+  const std::string ext = lower_extension(path);
+  if (ext == ".gltf" || ext == ".glb") return load_gltf(path, diagnostics);
+  if (ext == ".obj") return load_obj(path, diagnostics);
+  fail(path, "unsupported model format '" + ext + "' (expected .gltf, .glb or .obj)");
+}
+
+Texture load_texture_image(const std::filesystem::path& path) {
+  check_input_file(path);
+  // PNG alpha is premultiplied by OpenImageIO unless asked not to; the texture's colour must
+  // not darken where the image happens to be transparent, since alpha is ignored.
+  OIIO::ImageSpec config;
+  config.attribute("oiio:UnassociatedAlpha", 1);
+  auto input = OIIO::ImageInput::open(path.string(), &config);
+  if (!input) fail(path, "cannot decode image: " + library_message(OIIO::geterror()));
+  const OIIO::ImageSpec spec = input->spec();
+  const int64_t pixels = int64_t(spec.width) * int64_t(spec.height);
+  if (spec.width <= 0 || spec.height <= 0 || spec.nchannels <= 0) fail(path, "image has no pixels");
+  // 2^28 texels of vec3 is 3 GiB: anything larger is a corrupt header, not a texture.
+  if (pixels > (int64_t(1) << 28))
+    fail(path, "image too large (" + std::to_string(spec.width) + "x" +
+                   std::to_string(spec.height) + ")");
+  // Grey (+ alpha) images are read as one channel and spread to RGB; alpha is dropped.
+  const int channels = spec.nchannels >= 3 ? 3 : 1;
+  std::vector<float> values(size_t(pixels) * size_t(channels));
+  if (!input->read_image(0, 0, 0, channels, OIIO::TypeDesc::FLOAT, values.data()))
+    fail(path, "cannot decode image: " + library_message(input->geterror()));
+  input->close();
+
+  Texture texture;
+  texture.source = file_label(path);
+  texture.width = spec.width;
+  texture.height = spec.height;
+  texture.texels.resize(size_t(pixels));
+  const bool is_float = spec.format.basetype == OIIO::TypeDesc::FLOAT ||
+                        spec.format.basetype == OIIO::TypeDesc::HALF ||
+                        spec.format.basetype == OIIO::TypeDesc::DOUBLE;
+  const bool is_8bit = spec.format.basetype == OIIO::TypeDesc::UINT8;
+  const auto& table = srgb8_table();
+  auto decode = [&](float v) {
+    // Floating-point files (EXR, HDR) hold linear values already.
+    if (is_float) return std::isfinite(v) ? std::max(v, 0.0f) : 0.0f;
+    if (is_8bit) return table[size_t(std::clamp(std::lround(v * 255.0f), 0L, 255L))];
+    return srgb_decode(v);
+  };
+  for (size_t i = 0; i < texture.texels.size(); ++i) {
+    if (channels == 3) {
+      texture.texels[i] =
+          glm::vec3(decode(values[3 * i]), decode(values[3 * i + 1]), decode(values[3 * i + 2]));
+    } else {
+      texture.texels[i] = glm::vec3(decode(values[i]));
+    }
+  }
+  return texture;
+}
+
+}  // namespace unscatter

@@ -1,0 +1,26 @@
+#pragma once
+// Reading textured meshes: glTF 2.0 (.gltf/.glb) and OBJ + MTL.
+#include <filesystem>
+
+#include "core/common/interrupter.h"
+#include "core/scene/scene.h"
+
+namespace unscatter {
+
+/// Loads a model by extension (.gltf, .glb, .obj). Positions stay in model units
+/// (glTF node transforms applied; Scene::native_unit_mm set for glTF), UVs in glTF convention,
+/// textures decoded to linear RGB. Throws InputError naming the file and the problem for an
+/// unreadable, truncated or empty file or one without triangles; warns through `diagnostics`
+/// about recoverable problems (missing .mtl or image: falls back to Kd / white).
+Scene load_mesh(const std::filesystem::path& path, Diagnostics& diagnostics);
+
+/// glTF 2.0, text or binary.
+Scene load_gltf(const std::filesystem::path& path, Diagnostics& diagnostics);
+/// Wavefront OBJ with its MTL.
+Scene load_obj(const std::filesystem::path& path, Diagnostics& diagnostics);
+
+/// Decodes an 8-bit or 16-bit image file (PNG, JPEG, ...) into a linear-RGB texture, treating
+/// the stored values as sRGB. Throws InputError naming the file when it cannot be read.
+Texture load_texture_image(const std::filesystem::path& path);
+
+}  // namespace unscatter

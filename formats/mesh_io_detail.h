@@ -1,0 +1,45 @@
+#pragma once
+// Helpers shared by the mesh readers (mesh_io.cpp, mesh_gltf.cpp, mesh_obj.cpp); not part of
+// the public interface.
+#include <array>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "core/scene/scene.h"
+
+namespace unscatter::mesh_detail {
+
+/// The name used for `path` in messages: its file name, as the user usually typed it.
+std::string file_label(const std::filesystem::path& path);
+
+/// Collapses a possibly multi-line message (tinygltf, tinyobjloader, OpenImageIO) into one line:
+/// line breaks become "; ", runs of blanks one space.
+std::string one_line(const std::string& text);
+
+/// A message from a library (tinygltf, tinyobjloader, OpenImageIO) made fit for a one-line
+/// error: one line, printable ASCII only (corrupt files get echoed back in these), and cut to
+/// a few hundred characters (tinygltf quotes whole data URIs).
+std::string library_message(const std::string& text);
+
+/// Throws InputError "<file>: <problem>" with the problem condensed to one line.
+[[noreturn]] void fail(const std::filesystem::path& path, const std::string& problem);
+
+/// Throws InputError unless `path` names an existing, readable, non-empty regular file.
+void check_input_file(const std::filesystem::path& path);
+
+/// The extension of `path` in lower case, with its dot (".glb").
+std::string lower_extension(const std::filesystem::path& path);
+
+/// sRGB-encoded value to linear (srgb_to_linear of core/color), clamped to [0,1] first.
+float srgb_decode(float encoded);
+
+/// srgb_decode of v / 255 for every 8-bit code v.
+const std::array<float, 256>& srgb8_table();
+
+/// A copy of material `m` of `scene` without its texture, appended once and reused: for
+/// triangles that have a textured material but no texture coordinates, so that they show the
+/// factor colour instead of whatever texel (0,0) holds. Returns the copy's index.
+int untextured_material(Scene& scene, int m, std::vector<int>& cache);
+
+}  // namespace unscatter::mesh_detail

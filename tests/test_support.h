@@ -1,0 +1,42 @@
+#pragma once
+// Helpers shared by the tests.
+#include <filesystem>
+#include <cstdlib>
+#include <string>
+
+#include <gtest/gtest.h>
+
+namespace unscatter::testing {
+
+/// ../shared/data beside the source tree, or an empty path when it is absent.
+std::filesystem::path find_shared_data();
+
+/// The repository root (for shipped profiles).
+std::filesystem::path source_dir();
+
+/// A fresh empty temporary folder, removed by the caller's TempDir destructor.
+struct TempDir {
+  TempDir();
+  ~TempDir();
+  TempDir(const TempDir&) = delete;
+  TempDir& operator=(const TempDir&) = delete;
+  std::filesystem::path path;
+};
+
+/// Runs the `unscatter` binary with the given arguments; returns its exit status and puts
+/// its combined stdout+stderr in `output`.
+int run_unscatter(const std::string& args, std::string* output = nullptr);
+
+}  // namespace unscatter::testing
+
+/// Declares `var` as the shared data folder. When it is absent the test is skipped, or fails
+/// with a clear message when the environment variable CI is set.
+#define UNSCATTER_SHARED_DATA(var)                                                        \
+  const std::filesystem::path var = ::unscatter::testing::find_shared_data();             \
+  if (var.empty()) {                                                                       \
+    if (std::getenv("CI") != nullptr)                                                      \
+      FAIL() << "shared test data not found at ../shared/data beside the source tree "     \
+                "(CI is set, so this test cannot be skipped)";                             \
+    else                                                                                   \
+      GTEST_SKIP() << "shared test data not found at ../shared/data; skipping";            \
+  }
