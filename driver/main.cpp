@@ -3,10 +3,12 @@
 
 #include <CLI/CLI.hpp>
 #include <cstdio>
+#include <iostream>
 #include <memory>
 #include <sstream>
 #include <thread>
 
+#include "calibration/calibrate.h"
 #include "core/common/error.h"
 #include "driver/cli_progress.h"
 #include "driver/demo_model.h"
@@ -159,6 +161,29 @@ int main(int argc, char** argv) {
 
   app.add_subcommand("profiles", "List the printer profiles found");
 
+  CalibrateOptions calibrate_options;
+  std::string reflectance = "elek2017-eq4";
+  CLI::App* calibrate_app = app.add_subcommand(
+      "calibrate", "Derive material albedos and the RGB -> CMYKW table; write a new profile");
+  calibrate_app->add_option("--base", calibrate_options.base, "Profile to calibrate (name or path)")
+      ->capture_default_str();
+  calibrate_app->add_option("--out", calibrate_options.out, "The calibrated profile (PROFILE.json)")
+      ->required();
+  calibrate_app->add_option("--table-size", calibrate_options.table_size, "Table nodes per axis")
+      ->capture_default_str()
+      ->check(CLI::Range(2, 65));
+  calibrate_app->add_option("--mixture-levels", calibrate_options.mixture_levels,
+                            "C, M, Y, K levels of the mixture grid")
+      ->capture_default_str()
+      ->check(CLI::Range(2, 32));
+  calibrate_app->add_option("--patches", calibrate_options.patches,
+                            "Measured patch colours, CSV of material,R,G,B (8-bit sRGB)");
+  calibrate_app->add_option("--reflectance", reflectance, "elek2017-eq4 or monte-carlo")
+      ->capture_default_str();
+  calibrate_app->add_option("--id", calibrate_options.id, "Id of the new profile (default: file stem)");
+  calibrate_app->add_option("--name", calibrate_options.name, "Name of the new profile");
+  calibrate_app->add_option("--seed", calibrate_options.seed, "Random seed")->capture_default_str();
+
   std::string demo_folder;
   CLI::App* demo = app.add_subcommand(
       "demo-model", "Write the built-in demo model (20 mm textured cube, OBJ, mm, z up)");
@@ -173,6 +198,10 @@ int main(int argc, char** argv) {
   try {
     if (print->parsed()) return run_print(print_args, join_command_line(argc, argv));
     if (app.got_subcommand("profiles")) return run_profiles();
+    if (calibrate_app->parsed()) {
+      calibrate_options.reflectance_model = parse_reflectance_model(reflectance);
+      return calibrate_command(calibrate_options, std::cerr);
+    }
     if (demo->parsed()) {
       std::printf("%s\n", write_demo_model(demo_folder).string().c_str());
       return 0;

@@ -102,6 +102,8 @@ struct BadCase {
   const char* name;
   std::function<void(json&)> mutate;
   std::vector<std::string> expected;  // fragments of the message, the key path first
+  // Shown by gtest (and ctest) instead of the parameter's bytes.
+  friend void PrintTo(const BadCase& c, std::ostream* os) { *os << c.name; }
 };
 
 class BadProfile : public ::testing::TestWithParam<BadCase> {};

@@ -76,9 +76,9 @@ void check_direct_print(const fs::path& model, const std::string& extra_args) {
   // Samples whose texture is nearly uniform around them (all samples within 4 voxels differ by
   // less than 0.03 in sRGB), grouped by colour.
   const auto& samples = job.grid.samples;
-  std::map<std::tuple<int, int, int>, size_t> by_voxel;
-  for (size_t s = 0; s < samples.size(); ++s)
-    by_voxel[{samples[s].voxel.x(), samples[s].voxel.y(), samples[s].voxel.z()}] = s;
+  openvdb::Int32Grid surface_index(-1);
+  for (size_t s = 0; s < samples.size(); ++s) surface_index.tree().setValue(samples[s].voxel, int(s));
+  openvdb::Int32Grid::ConstAccessor surface_at(surface_index.tree());
   std::vector<int> group(samples.size(), -1);
   std::map<std::tuple<int, int, int>, int> group_of_colour;
   for (size_t s = 0; s < samples.size(); ++s) {
@@ -88,9 +88,9 @@ void check_direct_print(const fs::path& model, const std::string& extra_args) {
     for (int dz = -4; dz <= 4 && uniform; ++dz)
       for (int dy = -4; dy <= 4 && uniform; ++dy)
         for (int dx = -4; dx <= 4 && uniform; ++dx) {
-          auto it = by_voxel.find({v.x() + dx, v.y() + dy, v.z() + dz});
-          if (it == by_voxel.end()) continue;
-          const glm::dvec3 d = linear_to_srgb(glm::dvec3(samples[it->second].target)) - c;
+          const int other = surface_at.getValue(v.offsetBy(dx, dy, dz));
+          if (other < 0) continue;
+          const glm::dvec3 d = linear_to_srgb(glm::dvec3(samples[size_t(other)].target)) - c;
           uniform = std::max({std::abs(d.x), std::abs(d.y), std::abs(d.z)}) < 0.03;
         }
     if (!uniform) continue;
@@ -128,10 +128,11 @@ void check_direct_print(const fs::path& model, const std::string& extra_args) {
         const openvdb::Vec3R at((col + 0.5) * job.printer.pitch_x_mm / h,
                                 (slice.height - 1 - row + 0.5) * job.printer.pitch_y_mm / h,
                                 (double(k) + 0.5) * job.printer.layer_mm / h);
-        const double d = openvdb::tools::BoxSampler::sample(sdf, at);
-        if (d > 0.0 || d < -0.1) continue;
+        // Deep voxels have no nearest sample: skip them before the costlier distance lookup.
         const int s = nearest.getValue(openvdb::Coord::round(at));
         if (s < 0 || group[size_t(s)] < 0) continue;
+        const double d = openvdb::tools::BoxSampler::sample(sdf, at);
+        if (d > 0.0 || d < -0.1) continue;
         Tally& t = tallies[size_t(group[size_t(s)])];
         const Cmykw mix = profile.cmykw.lookup(glm::dvec3(samples[size_t(s)].target));
         for (int m = 0; m < kMixingMaterials; ++m) {
@@ -152,6 +153,7 @@ void check_direct_print(const fs::path& model, const std::string& extra_args) {
           << "material " << m << " over " << t.voxels << " shell voxels";
   }
   EXPECT_GE(regions_checked, 1);
+  std::printf("checked %d uniform regions of the outer 0.1 mm\n", regions_checked);
 }
 
 TEST(DirectPrint, Duck) {

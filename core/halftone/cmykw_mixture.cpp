@@ -5,7 +5,6 @@
 #include <limits>
 #include <string>
 
-#include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 #include <glm/common.hpp>
 #include <glm/geometric.hpp>
@@ -524,7 +523,8 @@ Vec4 fit_node(const EncodedModel& model, const Terms& terms, const glm::dvec3& n
 // node's step minimises the linearised error of the training colours in its 8 cells plus its
 // own colour error, exactly, inside the simplex.
 void fit_nodes(const EncodedModel& model, int table_size, const std::vector<Vec4>& mixtures,
-               const std::vector<glm::dvec3>& node_targets, std::vector<Vec4>& values) {
+               const std::vector<glm::dvec3>& node_targets, std::vector<Vec4>& values,
+               Interrupter& interrupter) {
   const size_t n = static_cast<size_t>(table_size);
   const size_t cells = n - 1;
   const double top = static_cast<double>(cells);
@@ -559,6 +559,8 @@ void fit_nodes(const EncodedModel& model, int table_size, const std::vector<Vec4
 
   const std::vector<Vec4> initial = values;
   for (int sweep = 0; sweep < kFitSweeps; ++sweep) {
+    if (interrupter.wasInterrupted(50 + 50 * sweep / kFitSweeps))
+      throw CancelledError("building the CMYKW table was cancelled");
     for (size_t parity = 0; parity < 8; ++parity) {
       const size_t pr = parity & 1u, pg = (parity >> 1) & 1u, pb = (parity >> 2) & 1u;
       const size_t nr = (n - pr + 1) / 2, ng = (n - pg + 1) / 2, nb = (n - pb + 1) / 2;
@@ -658,7 +660,7 @@ CmykwTable build_cmykw_table(const PrinterProfile& profile, const ReflectanceCur
     });
   }
   fit_nodes(model, table_size, fit_mixtures(grid, std::min(table_size - 1, kFitLatticeSteps)),
-            node_targets, values);
+            node_targets, values, interrupter);
 
   CmykwTable table;
   table.size = table_size;
@@ -685,8 +687,10 @@ Cmykw CmykwTable::lookup(const glm::dvec3& linear_rgb) const {
   std::array<double, 3> t;
   const int top = size - 1;
   for (size_t c = 0; c < 3; ++c) {
-    const double p = encoded[static_cast<int>(c)] * top;
-    const int i = std::min(static_cast<int>(p), top - 1);
+    // NaN reads as 0: a corrupt solution voxel must not index outside the table.
+    const double e = encoded[static_cast<int>(c)];
+    const double p = std::isnan(e) ? 0.0 : std::clamp(e, 0.0, 1.0) * top;
+    const int i = std::clamp(static_cast<int>(p), 0, top - 1);
     i0[c] = static_cast<size_t>(i);
     t[c] = p - i;
   }

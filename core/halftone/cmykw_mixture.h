@@ -91,8 +91,11 @@ std::vector<Cmykw> cmykw_mixture_grid(int mixture_levels);
 /// Builds the RGB -> CMYKW look-up table of `table_size`^3 nodes over gamma-encoded RGB: each
 /// node starts from the grid mixture nearest to it in gamma-encoded RGB and is refined
 /// continuously (projected Levenberg-Marquardt on C, M, Y, K inside the simplex) to the mixture
-/// of least gamma-RGB error, of least total C+M+Y+K among equals. Deterministic, whatever the
-/// thread count. Reports progress per b slice; throws CancelledError when interrupted.
+/// of least gamma-RGB error, of least total C+M+Y+K among equals; then the nodes are fitted
+/// together so that trilinear interpolation between them reproduces the colours of in-gamut
+/// training mixtures (which mostly moves nodes outside the gamut, next to its boundary).
+/// Deterministic, whatever the thread count. Reports progress (start, wasInterrupted per step,
+/// end); throws CancelledError when interrupted.
 CmykwTable build_cmykw_table(const PrinterProfile& profile, const ReflectanceCurve& curve,
                              int mixture_levels, int table_size,
                              Interrupter& interrupter = null_interrupter());

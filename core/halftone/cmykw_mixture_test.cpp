@@ -225,6 +225,9 @@ TEST(CmykwTableLookup, ReproducesNodesClampsAndRenormalizes) {
   EXPECT_NEAR(high[3], 1.0, 1e-6);
   const Cmykw low = table.lookup(glm::dvec3(-1.0));
   EXPECT_NEAR(low[4], 1.0, 1e-6);
+  // NaN reads as 0 rather than indexing outside the table.
+  const Cmykw nan = table.lookup(glm::dvec3(std::nan(""), 0.0, 0.0));
+  EXPECT_NEAR(nan[4], 1.0, 1e-6);
   // Trilinear in encoded RGB: half-way between nodes 0 and 1 along r.
   const Cmykw mid = table.lookup(srgb_to_linear(glm::dvec3(0.25, 0.0, 0.0)));
   EXPECT_NEAR(mid[3], 0.5 / 6.0, 1e-6);
@@ -319,7 +322,8 @@ std::string describe(const char* what, const RoundTripStats& s) {
 // 1000 light) plus the five pure materials must come back within 2 CIEDE2000. Mixtures on the
 // simplex's faces lie on the gamut's boundary, where a cell of the table holds both sides of
 // it and trilinear interpolation of fractions mixes a little of the materials the boundary
-// lacks into the answer; they are held to 2.5 and reported.
+// lacks into the answer: the hardest case (measured max 1.994 with the shipped table), held to
+// the same 2.
 void check_acceptance(const PrinterProfile& p, const CmykwTable& table, const char* which) {
   std::vector<std::array<double, kMixingMaterials>> inside =
       random_mixtures(Draw::Uniform, 1000, 1);
@@ -333,7 +337,7 @@ void check_acceptance(const PrinterProfile& p, const CmykwTable& table, const ch
               describe("1000 on faces", faces).c_str());
   EXPECT_LT(interior.max, 2.0) << describe("inside", interior);
   EXPECT_LT(pure.max, 2.0) << describe("pure", pure);
-  EXPECT_LT(faces.max, 2.5) << describe("faces", faces);
+  EXPECT_LT(faces.max, 2.0) << describe("faces", faces);
   EXPECT_LT(interior.mean, 0.2);
 }
 
@@ -359,6 +363,26 @@ TEST(CmykwTableAcceptance, TableBuiltHereRoundTripsInGamutColours) {
     ASSERT_NEAR(sum, 1.0, 1e-5);
   }
   check_acceptance(p, table, "built here");
+
+  // The shipped table is what this code builds from the shipped profile (to the file's five
+  // decimals): a change to the builder must come with a regenerated j750 table
+  // (calibration/data/README.md has the command).
+  const auto path = testing::source_dir() / "driver" / "profiles" / "j750.json";
+  const PrinterProfile shipped =
+      load_profile(path, {testing::source_dir() / "driver" / "profiles"}, ProfileUse::Print);
+  ASSERT_EQ(shipped.cmykw.nodes.size(), table.nodes.size());
+  double worst = 0.0;
+  size_t differing = 0;
+  for (size_t k = 0; k < table.nodes.size(); ++k) {
+    double d = 0.0;
+    for (size_t i = 0; i < kMixingMaterials; ++i)
+      d = std::max(d, static_cast<double>(std::abs(table.nodes[k][i] - shipped.cmykw.nodes[k][i])));
+    worst = std::max(worst, d);
+    differing += d > 1e-4;
+  }
+  std::printf("built here vs shipped: largest node difference %.2g, %zu nodes beyond 1e-4\n", worst,
+              differing);
+  EXPECT_LE(differing, table.nodes.size() / 1000) << "regenerate driver/profiles/j750.data";
 }
 
 TEST(CmykwTableBuild, IsIndependentOfTheThreadCount) {
