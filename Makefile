@@ -2,9 +2,9 @@
 # (Debian 12, apt), configure and build first.
 BUILD ?= build
 JOBS ?= $(shell nproc)
-UNSCATTER = $(BUILD)/driver/unscatter
+UNSCATTER = $(BUILD)/bin/unscatter
 
-.PHONY: deps build demo test bench clean format
+.PHONY: deps build demo test package clean format
 
 deps:
 	bash packaging/install-deps.sh
@@ -19,6 +19,10 @@ demo: build
 
 test: build
 	cd $(BUILD) && ctest --output-on-failure -j$(JOBS) --timeout 900
+
+package: build
+	cd $(BUILD) && cpack -G DEB
+	@ls $(BUILD)/package/*.deb
 
 clean:
 	rm -rf $(BUILD) out

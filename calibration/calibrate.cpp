@@ -59,10 +59,12 @@ std::string shell_word(const std::string& word) {
 }
 
 std::string rebuilt_command(const CalibrateOptions& o) {
-  std::string command = "unscatter calibrate --base " + shell_word(o.base) + " --out " +
-                        shell_word(o.out.generic_string()) + " --table-size " +
-                        std::to_string(o.table_size) + " --mixture-levels " +
-                        std::to_string(o.mixture_levels);
+  std::string command = "unscatter calibrate --base " + shell_word(o.base);
+  // Without --out the destination depends on the user's environment; recording the path
+  // actually written would make the command mean something else when rerun.
+  if (!o.out.empty()) command += " --out " + shell_word(o.out.generic_string());
+  command += " --table-size " + std::to_string(o.table_size) + " --mixture-levels " +
+             std::to_string(o.mixture_levels);
   if (o.reflectance_model != ReflectanceModel::ElekEq4)
     command += std::string(" --reflectance ") + reflectance_model_name(o.reflectance_model);
   if (!o.patches.empty()) command += " --patches " + shell_word(o.patches.generic_string());
@@ -78,6 +80,12 @@ std::string id_from_stem(const std::string& stem) {
   for (char& c : id)
     if (!(std::isalnum(static_cast<unsigned char>(c)) || c == '.' || c == '_' || c == '-')) c = '-';
   return id.empty() ? std::string("calibrated") : id;
+}
+
+bool valid_id(const std::string& id) {
+  return !id.empty() && std::all_of(id.begin(), id.end(), [](char c) {
+    return (c >= 'a' && c <= 'z') || (c >= '0' && c <= '9') || c == '.' || c == '_' || c == '-';
+  });
 }
 
 bool same_file(const fs::path& a, const fs::path& b) {
@@ -237,7 +245,11 @@ std::map<MaterialRole, std::array<int, 3>> read_patch_colors(const fs::path& csv
 
 CalibrationResult calibrate(const CalibrateOptions& options, Interrupter& interrupter,
                             std::ostream* log) {
-  if (options.out.empty()) throw OutputError("calibrate: no output profile given (--out)");
+  // Checked before any work: the id becomes a file name, and the reload at the end would reject
+  // it only after the files were written.
+  if (!options.id.empty() && !valid_id(options.id))
+    throw Error("calibrate: '" + options.id +
+                "' is not a valid profile id (use lower-case letters, digits, '.', '_' and '-')");
   if (options.table_size < 2 || options.table_size > 256)
     throw Error("calibrate: table size " + std::to_string(options.table_size) +
                 " is not in [2, 256]");
@@ -247,12 +259,34 @@ CalibrationResult calibrate(const CalibrateOptions& options, Interrupter& interr
   const std::vector<fs::path> dirs =
       options.profile_dirs.empty() ? default_profile_dirs() : options.profile_dirs;
   const fs::path base_path = find_profile(options.base, dirs);
-  if (same_file(base_path, options.out))
-    throw OutputError(options.out.string() +
-                      ": is the base profile itself; a calibration writes a new profile that "
-                      "inherits it");
   PrinterProfile profile = load_profile(base_path, dirs, ProfileUse::Base);
   if (log) *log << "base profile " << profile.id << " (" << base_path.string() << ")\n";
+
+  // Where the child goes: the user's --out as given, else the user's profile folder, where
+  // `unscatter print --profile <id>` finds it. Vendor folders are read-only, so an implicit
+  // destination that turns out to be one (XDG_CONFIG_HOME pointing into /usr/share) is refused.
+  std::string id = options.id;
+  fs::path out_path = options.out;
+  if (out_path.empty()) {
+    if (id.empty()) id = profile.id + "-calibrated";
+    const fs::path user_dir = user_profile_dir();
+    if (user_dir.empty())
+      throw OutputError(
+          "calibrate: no user profile folder (neither XDG_CONFIG_HOME nor HOME is set); give "
+          "the profile to write with --out");
+    for (const fs::path& vendor : vendor_profile_dirs())
+      if (vendor == user_dir || same_file(vendor, user_dir))
+        throw OutputError(user_dir.string() +
+                          ": the user profile folder is a read-only vendor profile folder; give "
+                          "the profile to write with --out");
+    out_path = user_dir / (id + ".json");
+  } else if (id.empty()) {
+    id = id_from_stem(out_path.stem().string());
+  }
+  if (same_file(base_path, out_path))
+    throw OutputError(out_path.string() +
+                      ": is the base profile itself; a calibration writes a new profile that "
+                      "inherits it");
 
   const ReflectanceCurve curve = calibration_curve(options);
   const auto patches = options.patches.empty() ? std::map<MaterialRole, std::array<int, 3>>{}
@@ -290,12 +324,11 @@ CalibrationResult calibrate(const CalibrateOptions& options, Interrupter& interr
   }
 
   // Files: PROFILE.json and PROFILE.data/cmykw_table.tsv beside it.
-  const fs::path out_dir = options.out.parent_path();
-  const std::string stem = options.out.stem().string();
+  const fs::path out_dir = out_path.parent_path();
+  const std::string stem = out_path.stem().string();
   const std::string table_relative = stem + ".data/cmykw_table.tsv";
-  result.profile_path = options.out;
+  result.profile_path = out_path;
   result.table_path = out_dir / (stem + ".data") / "cmykw_table.tsv";
-  const std::string id = options.id.empty() ? id_from_stem(stem) : options.id;
   const std::string command = options.command.empty() ? rebuilt_command(options) : options.command;
   try {
     fs::create_directories(result.table_path.parent_path());
@@ -310,7 +343,7 @@ CalibrationResult calibrate(const CalibrateOptions& options, Interrupter& interr
   nlohmann::ordered_json doc;
   doc["id"] = id;
   doc["name"] = options.name.empty() ? profile.name + " (calibrated)" : options.name;
-  doc["inherits"] = inherits_value(base_path, options.out, dirs);
+  doc["inherits"] = inherits_value(base_path, out_path, dirs);
   nlohmann::ordered_json materials = nlohmann::ordered_json::object();
   for (size_t i = 0; i < kMixingRoles.size(); ++i) {
     nlohmann::ordered_json m;

@@ -2,10 +2,12 @@
 // `unscatter calibrate`: from a base profile (and optionally measured patch colours) to a
 // calibrated child profile: per-material albedos, inverted from the thick-slab reflectance curve
 // at each material's display colour, and the RGB -> CMYKW look-up table built from them
-// (DESIGN section 3, "Reference optical parameters", and section 4, Halftone).
+// (DESIGN section 3, "Reference optical parameters", and section 4, Halftone). The child
+// `inherits` its base, so the vendor's file is never edited; without --out it is a user profile,
+// user_profile_dir()/<id>.json.
 //
 // The host wires it as
-//   unscatter calibrate --base NAME|PATH --out PROFILE.json [--table-size N]
+//   unscatter calibrate [--base NAME|PATH] [--out PROFILE.json] [--table-size N]
 //       [--mixture-levels N] [--patches CSV] [--reflectance elek2017-eq4|monte-carlo] [--seed N]
 //       [--id ID] [--name TEXT]
 // filling CalibrateOptions and calling calibrate_command().
@@ -29,7 +31,10 @@ namespace unscatter {
 /// What `unscatter calibrate` needs. Defaults are those of the shipped j750 profile.
 struct CalibrateOptions {
   std::string base = "polyjet-base";  ///< base profile: a name (looked up in profile_dirs) or path
-  std::filesystem::path out;          ///< the calibrated profile to write, e.g. "my-j750.json"
+  /// The calibrated profile to write, e.g. "my-j750.json", wherever the user says (even into a
+  /// vendor folder: the shipped j750 is made so). Empty: user_profile_dir()/<id>.json, refused
+  /// when there is no user folder or it is one of the vendor folders.
+  std::filesystem::path out;
   std::vector<std::filesystem::path> profile_dirs;  ///< empty: default_profile_dirs()
   ReflectanceModel reflectance_model = ReflectanceModel::ElekEq4;
   /// R_mc as (albedo, R) pairs; required when reflectance_model is MonteCarlo.
@@ -40,9 +45,11 @@ struct CalibrateOptions {
   /// role such as "cyan" or a material name such as "VeroCyan-V"); overrides display_srgb.
   std::filesystem::path patches;
   std::uint64_t seed = 0;  ///< recorded; Eq. 4 calibration is deterministic and draws nothing
-  std::string id;          ///< id of the new profile; empty: the stem of `out`
-  std::string name;        ///< its name; empty: the base's name + " (calibrated)"
-  std::string command;     ///< command line to record; empty: rebuilt from these options
+  /// Id of the new profile ([a-z0-9._-]); empty: the stem of `out`, or "<base id>-calibrated"
+  /// when `out` is empty.
+  std::string id;
+  std::string name;     ///< its name; empty: the base's name + " (calibrated)"
+  std::string command;  ///< command line to record; empty: rebuilt from these options
 };
 
 /// What a calibration produced.
@@ -74,7 +81,8 @@ std::map<MaterialRole, std::array<int, 3>> read_patch_colors(const std::filesyst
                                                              const PrinterProfile& profile);
 
 /// Calibrates and writes the child profile and its table (each written to a temporary file,
-/// then renamed), then reloads the child for printing to prove it valid. Throws ProfileError,
+/// then renamed; the table in "<stem>.data/" beside the profile), then reloads the child for
+/// printing to prove it valid. Throws ProfileError,
 /// InputError, OutputError or CancelledError; logs progress lines to `log` when given.
 CalibrationResult calibrate(const CalibrateOptions& options,
                             Interrupter& interrupter = null_interrupter(),

@@ -2,7 +2,10 @@
 
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <fstream>
+#include <map>
+#include <optional>
 #include <sstream>
 #include <string>
 
@@ -29,6 +32,39 @@ std::string read_file(const fs::path& path) {
   std::ostringstream text;
   text << in.rdbuf();
   return text.str();
+}
+
+// Sets (or, with nullopt, unsets) an environment variable for one scope: the user profile
+// folder follows XDG_CONFIG_HOME and HOME, and the tests of one binary share one process.
+class ScopedEnv {
+ public:
+  ScopedEnv(const char* name, std::optional<std::string> value) : name_(name) {
+    if (const char* old = std::getenv(name)) old_ = old;
+    if (value)
+      setenv(name, value->c_str(), 1);
+    else
+      unsetenv(name);
+  }
+  ~ScopedEnv() {
+    if (old_)
+      setenv(name_, old_->c_str(), 1);
+    else
+      unsetenv(name_);
+  }
+  ScopedEnv(const ScopedEnv&) = delete;
+  ScopedEnv& operator=(const ScopedEnv&) = delete;
+
+ private:
+  const char* name_;
+  std::optional<std::string> old_;
+};
+
+// Every file under `dir` with its contents, to prove a folder untouched.
+std::map<fs::path, std::string> snapshot(const fs::path& dir) {
+  std::map<fs::path, std::string> files;
+  for (const auto& entry : fs::recursive_directory_iterator(dir))
+    if (entry.is_regular_file()) files[entry.path()] = read_file(entry.path());
+  return files;
 }
 
 void write_file(const fs::path& path, const std::string& text) {
@@ -248,6 +284,91 @@ TEST(Calibrate, RefusesToOverwriteItsBase) {
   options.out = tmp.path / "child.json";
   options.table_size = 1;
   EXPECT_THROW(calibrate(options), Error);
+}
+
+// ---------------------------------------------------------------------------------------------
+// Without --out: a user profile
+
+TEST(Calibrate, WithoutOutWritesAUserProfileInheritingTheBase) {
+  testing::TempDir config;
+  ScopedEnv xdg("XDG_CONFIG_HOME", config.path.string());
+  ScopedEnv extra("UNSCATTER_PROFILE_PATH", std::nullopt);
+  const fs::path user = config.path / "unscatter" / "profiles";
+  ASSERT_EQ(user_profile_dir(), user);
+  const auto vendor_before = snapshot(shipped_dir());
+
+  CalibrateOptions options;  // base polyjet-base, found through default_profile_dirs()
+  options.table_size = 3;
+  options.mixture_levels = 4;
+  std::ostringstream log;
+  const CalibrationResult result = calibrate(options, null_interrupter(), &log);
+
+  EXPECT_EQ(result.profile_path, user / "polyjet-base-calibrated.json");
+  EXPECT_EQ(result.table_path, user / "polyjet-base-calibrated.data" / "cmykw_table.tsv");
+  EXPECT_TRUE(fs::is_regular_file(result.table_path));
+  const nlohmann::json doc = nlohmann::json::parse(read_file(result.profile_path));
+  EXPECT_EQ(doc.at("id"), "polyjet-base-calibrated");
+  EXPECT_EQ(doc.at("inherits"), "polyjet-base");  // by name, resolved through the folders
+  EXPECT_EQ(doc.at("mapping").at("table"), "polyjet-base-calibrated.data/cmykw_table.tsv");
+  // The recorded command reruns to the same place: it has no --out to pin a user's path.
+  const std::string command = doc.at("calibration").at("command");
+  EXPECT_EQ(command.find("--out"), std::string::npos) << command;
+
+  // The vendor's files are untouched, and the new profile is found by id like any other.
+  EXPECT_EQ(snapshot(shipped_dir()), vendor_before);
+  const auto dirs = default_profile_dirs();
+  const fs::path found = find_profile("polyjet-base-calibrated", dirs);
+  EXPECT_EQ(found, result.profile_path);
+  const ResolvedProfile r = resolve_profile(found, dirs);
+  ASSERT_TRUE(r.printable) << r.print_error;
+  ASSERT_EQ(r.chain.size(), 2u);
+  EXPECT_EQ(r.chain[1].filename(), "polyjet-base.json");
+  for (const ProfileValue& v : r.values) {
+    if (v.key == "materials.white.albedo") {
+      EXPECT_EQ(v.source, result.profile_path);
+    }
+    if (v.key == "tray") {
+      EXPECT_EQ(v.source.filename(), "polyjet-base.json");
+    }
+  }
+
+  // An explicit id names the file; a second run replaces its own earlier output.
+  options.id = "my-j750";
+  EXPECT_EQ(calibrate(options).profile_path, user / "my-j750.json");
+  EXPECT_EQ(calibrate(options).profile_path, user / "my-j750.json");
+  EXPECT_EQ(load_profile(user / "my-j750.json", dirs, ProfileUse::Print).id, "my-j750");
+}
+
+TEST(Calibrate, WithoutOutRefusesWhenThereIsNoUserFolder) {
+  ScopedEnv xdg("XDG_CONFIG_HOME", std::nullopt);
+  ScopedEnv home("HOME", std::nullopt);
+  CalibrateOptions options;
+  options.profile_dirs = {shipped_dir()};
+  options.table_size = 3;
+  options.mixture_levels = 4;
+  expect_error<OutputError>([&] { calibrate(options); }, {"no user profile folder", "--out"});
+}
+
+TEST(Calibrate, WithoutOutNeverWritesIntoAVendorFolder) {
+  // XDG_CONFIG_HOME=/usr/share makes the "user" folder the system bundle.
+  ScopedEnv xdg("XDG_CONFIG_HOME", "/usr/share");
+  ASSERT_EQ(user_profile_dir(), system_profile_dir());
+  CalibrateOptions options;
+  options.profile_dirs = {shipped_dir()};
+  options.table_size = 3;
+  options.mixture_levels = 4;
+  expect_error<OutputError>([&] { calibrate(options); },
+                            {system_profile_dir().string(), "read-only vendor profile folder"});
+}
+
+TEST(Calibrate, RejectsABadIdBeforeWritingAnything) {
+  testing::TempDir tmp;
+  CalibrateOptions options;
+  options.profile_dirs = {shipped_dir()};
+  options.out = tmp.path / "x.json";
+  options.id = "My Printer";
+  expect_error<Error>([&] { calibrate(options); }, {"'My Printer' is not a valid profile id"});
+  EXPECT_TRUE(fs::is_empty(tmp.path));
 }
 
 // ---------------------------------------------------------------------------------------------

@@ -1,10 +1,33 @@
-# The print job as hosts run it, the `unscatter` command line, and the shipped printer profiles.
-add_library(unscatter_driver STATIC print_job.cpp demo_model.cpp)
+# The print driver (a shared library behind the C ABI of include/unscatter/driver_abi.h), the
+# `unscatter` host that loads drivers, and the shipped printer profiles.
+add_library(unscatter_abi INTERFACE)
+target_include_directories(unscatter_abi INTERFACE
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>)
+
+# The print job (model in, job folder out), shared by the driver library and tests.
+add_library(unscatter_driver STATIC print_job.cpp)
 unscatter_target(unscatter_driver)
 target_link_libraries(unscatter_driver PUBLIC unscatter_formats unscatter_core)
+set_target_properties(unscatter_driver PROPERTIES POSITION_INDEPENDENT_CODE ON)
 
-add_executable(unscatter main.cpp cli_progress.cpp)
+# The J750 driver. Only the entry point is exported; drivers live in lib/unscatter/drivers so
+# the host finds them beside itself, in the build tree and once installed.
+add_library(unscatter_j750_driver SHARED j750_driver.cpp)
+unscatter_target(unscatter_j750_driver)
+target_link_libraries(unscatter_j750_driver PRIVATE unscatter_driver unscatter_abi)
+target_compile_definitions(unscatter_j750_driver PRIVATE UNSCATTER_VERSION="${PROJECT_VERSION}")
+set_target_properties(unscatter_j750_driver PROPERTIES
+  OUTPUT_NAME unscatter-j750
+  CXX_VISIBILITY_PRESET hidden
+  VISIBILITY_INLINES_HIDDEN ON
+  LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib/unscatter/drivers)
+target_link_options(unscatter_j750_driver PRIVATE -Wl,--exclude-libs,ALL -Wl,--no-undefined)
+
+add_executable(unscatter main.cpp cli_progress.cpp driver_loader.cpp demo_model.cpp)
 unscatter_target(unscatter)
-target_link_libraries(unscatter PRIVATE unscatter_driver unscatter_calibration unscatter_formats
-                                        unscatter_core CLI11::CLI11)
-target_compile_definitions(unscatter PRIVATE UNSCATTER_VERSION="${PROJECT_VERSION}")
+target_link_libraries(unscatter PRIVATE unscatter_abi unscatter_calibration unscatter_formats
+                                        unscatter_core CLI11::CLI11 ${CMAKE_DL_LIBS})
+target_compile_definitions(unscatter PRIVATE UNSCATTER_VERSION="${PROJECT_VERSION}"
+  UNSCATTER_SYSTEM_DRIVER_DIR="/usr/lib/unscatter/drivers")
+set_target_properties(unscatter PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+add_dependencies(unscatter unscatter_j750_driver)

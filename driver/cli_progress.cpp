@@ -2,20 +2,8 @@
 
 #include <unistd.h>
 
-#include <csignal>
-
 namespace unscatter {
-namespace {
-
-std::atomic<bool> g_interrupted{false};
-
-extern "C" void on_sigint(int) { g_interrupted = true; }
-
-}  // namespace
-
 CliProgress::CliProgress(bool quiet) : tty_(isatty(STDERR_FILENO) != 0), quiet_(quiet) {}
-
-void CliProgress::install_signal_handler() { std::signal(SIGINT, on_sigint); }
 
 void CliProgress::start(const char* stage) {
   std::lock_guard<std::mutex> lock(mutex_);
@@ -54,7 +42,7 @@ bool CliProgress::wasInterrupted(int percent) {
     }
     last_percent_ = percent;
   }
-  return g_interrupted.load();
+  return false;
 }
 
 std::string CliProgress::stage() const {

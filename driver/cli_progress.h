@@ -1,6 +1,5 @@
 #pragma once
 // Progress on the terminal: a bar with the stage name on a tty, plain lines otherwise.
-#include <atomic>
 #include <chrono>
 #include <cstdio>
 #include <mutex>
@@ -10,7 +9,7 @@
 
 namespace unscatter {
 
-/// An interrupter that draws progress on stderr and stops when SIGINT was received.
+/// Draws progress on stderr (cancellation is the host's cancel flag, not this class's).
 class CliProgress : public Interrupter {
  public:
   explicit CliProgress(bool quiet = false);
@@ -19,8 +18,6 @@ class CliProgress : public Interrupter {
   bool wasInterrupted(int percent = -1) override;
   /// The stage running now (for error messages).
   std::string stage() const;
-  /// Installs a SIGINT handler that makes wasInterrupted() return true.
-  static void install_signal_handler();
   /// Ends the current bar line before other output.
   void clear_line();
 

@@ -33,16 +33,26 @@ struct Glyph {
   std::array<uint8_t, 7> rows;
 };
 constexpr Glyph kFont[] = {
-    {'U', {0x11, 0x11, 0x11, 0x11, 0x11, 0x11, 0x0E}}, {'N', {0x11, 0x19, 0x15, 0x13, 0x11, 0x11, 0x11}},
-    {'S', {0x0F, 0x10, 0x10, 0x0E, 0x01, 0x01, 0x1E}}, {'C', {0x0E, 0x11, 0x10, 0x10, 0x10, 0x11, 0x0E}},
-    {'A', {0x0E, 0x11, 0x11, 0x1F, 0x11, 0x11, 0x11}}, {'T', {0x1F, 0x04, 0x04, 0x04, 0x04, 0x04, 0x04}},
-    {'E', {0x1F, 0x10, 0x10, 0x1E, 0x10, 0x10, 0x1F}}, {'R', {0x1E, 0x11, 0x11, 0x1E, 0x14, 0x12, 0x11}},
-    {'0', {0x0E, 0x11, 0x13, 0x15, 0x19, 0x11, 0x0E}}, {'1', {0x04, 0x0C, 0x04, 0x04, 0x04, 0x04, 0x0E}},
-    {'2', {0x0E, 0x11, 0x01, 0x02, 0x04, 0x08, 0x1F}}, {'3', {0x1F, 0x02, 0x04, 0x02, 0x01, 0x11, 0x0E}},
-    {'4', {0x02, 0x06, 0x0A, 0x12, 0x1F, 0x02, 0x02}}, {'5', {0x1F, 0x10, 0x1E, 0x01, 0x01, 0x11, 0x0E}},
-    {'6', {0x06, 0x08, 0x10, 0x1E, 0x11, 0x11, 0x0E}}, {'7', {0x1F, 0x01, 0x02, 0x04, 0x08, 0x08, 0x08}},
-    {'8', {0x0E, 0x11, 0x11, 0x0E, 0x11, 0x11, 0x0E}}, {'9', {0x0E, 0x11, 0x11, 0x0F, 0x01, 0x02, 0x0C}},
-    {'M', {0x11, 0x1B, 0x15, 0x15, 0x11, 0x11, 0x11}}, {'-', {0x00, 0x00, 0x00, 0x1F, 0x00, 0x00, 0x00}},
+    {'U', {0x11, 0x11, 0x11, 0x11, 0x11, 0x11, 0x0E}},
+    {'N', {0x11, 0x19, 0x15, 0x13, 0x11, 0x11, 0x11}},
+    {'S', {0x0F, 0x10, 0x10, 0x0E, 0x01, 0x01, 0x1E}},
+    {'C', {0x0E, 0x11, 0x10, 0x10, 0x10, 0x11, 0x0E}},
+    {'A', {0x0E, 0x11, 0x11, 0x1F, 0x11, 0x11, 0x11}},
+    {'T', {0x1F, 0x04, 0x04, 0x04, 0x04, 0x04, 0x04}},
+    {'E', {0x1F, 0x10, 0x10, 0x1E, 0x10, 0x10, 0x1F}},
+    {'R', {0x1E, 0x11, 0x11, 0x1E, 0x14, 0x12, 0x11}},
+    {'0', {0x0E, 0x11, 0x13, 0x15, 0x19, 0x11, 0x0E}},
+    {'1', {0x04, 0x0C, 0x04, 0x04, 0x04, 0x04, 0x0E}},
+    {'2', {0x0E, 0x11, 0x01, 0x02, 0x04, 0x08, 0x1F}},
+    {'3', {0x1F, 0x02, 0x04, 0x02, 0x01, 0x11, 0x0E}},
+    {'4', {0x02, 0x06, 0x0A, 0x12, 0x1F, 0x02, 0x02}},
+    {'5', {0x1F, 0x10, 0x1E, 0x01, 0x01, 0x11, 0x0E}},
+    {'6', {0x06, 0x08, 0x10, 0x1E, 0x11, 0x11, 0x0E}},
+    {'7', {0x1F, 0x01, 0x02, 0x04, 0x08, 0x08, 0x08}},
+    {'8', {0x0E, 0x11, 0x11, 0x0E, 0x11, 0x11, 0x0E}},
+    {'9', {0x0E, 0x11, 0x11, 0x0F, 0x01, 0x02, 0x0C}},
+    {'M', {0x11, 0x1B, 0x15, 0x15, 0x11, 0x11, 0x11}},
+    {'-', {0x00, 0x00, 0x00, 0x1F, 0x00, 0x00, 0x00}},
 };
 
 void draw_text(Canvas& canvas, int x, int y, const std::string& text, int scale,
@@ -63,13 +73,25 @@ constexpr std::array<uint8_t, 3> kWhite{255, 255, 255}, kBlack{0, 0, 0};
 
 // Face 0 (top): saturated colour patches.
 void draw_patches(Canvas& c, int x0, int y0) {
-  const std::array<std::array<uint8_t, 3>, 16> colours = {{
-      {255, 0, 0}, {0, 255, 0}, {0, 0, 255}, {0, 255, 255},
-      {255, 0, 255}, {255, 255, 0}, {0, 0, 0}, {255, 255, 255},
-      {255, 128, 0}, {128, 0, 255}, {0, 128, 64}, {200, 30, 60},
-      {30, 90, 200}, {250, 200, 150}, {90, 60, 30}, {128, 128, 128}}};
+  const std::array<std::array<uint8_t, 3>, 16> colours = {{{255, 0, 0},
+                                                           {0, 255, 0},
+                                                           {0, 0, 255},
+                                                           {0, 255, 255},
+                                                           {255, 0, 255},
+                                                           {255, 255, 0},
+                                                           {0, 0, 0},
+                                                           {255, 255, 255},
+                                                           {255, 128, 0},
+                                                           {128, 0, 255},
+                                                           {0, 128, 64},
+                                                           {200, 30, 60},
+                                                           {30, 90, 200},
+                                                           {250, 200, 150},
+                                                           {90, 60, 30},
+                                                           {128, 128, 128}}};
   const int patch = kCell / 4;
-  for (int i = 0; i < 16; ++i) c.fill(x0 + (i % 4) * patch, y0 + (i / 4) * patch, patch, patch, colours[size_t(i)]);
+  for (int i = 0; i < 16; ++i)
+    c.fill(x0 + (i % 4) * patch, y0 + (i / 4) * patch, patch, patch, colours[size_t(i)]);
 }
 
 // Faces 1..4 (sides): line pairs of 1, 2, 4 and 8 texels and lettering at several sizes.
@@ -90,7 +112,8 @@ void draw_lines_and_text(Canvas& c, int x0, int y0, std::array<uint8_t, 3> ink, 
   draw_text(c, x0 + 16, y0 + 350, "0123456789", 1, kBlack);
   for (int x = 0; x < kCell - 32; ++x) {  // a hue ramp under the text
     const double t = double(x) / (kCell - 32);
-    const std::array<uint8_t, 3> colour{uint8_t(255 * t), uint8_t(255 * (1 - t)), uint8_t(255 * (x % 64 < 32))};
+    const std::array<uint8_t, 3> colour{uint8_t(255 * t), uint8_t(255 * (1 - t)),
+                                        uint8_t(255 * (x % 64 < 32))};
     c.fill(x0 + 16 + x, y0 + 380, 1, 110, colour);
   }
 }
@@ -99,7 +122,8 @@ void draw_lines_and_text(Canvas& c, int x0, int y0, std::array<uint8_t, 3> ink, 
 void draw_checker(Canvas& c, int x0, int y0) {
   for (int y = 0; y < kCell; y += 16)
     for (int x = 0; x < kCell; x += 16)
-      c.fill(x0 + x, y0 + y, 16, 16, ((x + y) / 16) % 2 ? kBlack : std::array<uint8_t, 3>{255, 220, 0});
+      c.fill(x0 + x, y0 + y, 16, 16,
+             ((x + y) / 16) % 2 ? kBlack : std::array<uint8_t, 3>{255, 220, 0});
 }
 
 }  // namespace
@@ -111,7 +135,8 @@ std::filesystem::path write_demo_model(const std::filesystem::path& folder) {
   canvas.image.height = 2 * kCell;
   canvas.image.pixels.assign(size_t(canvas.image.width) * size_t(canvas.image.height) * 3, 255);
   draw_patches(canvas, 0, 0);
-  const std::array<std::array<uint8_t, 3>, 4> inks = {{{220, 0, 0}, {0, 120, 255}, {0, 160, 60}, {200, 0, 200}}};
+  const std::array<std::array<uint8_t, 3>, 4> inks = {
+      {{220, 0, 0}, {0, 120, 255}, {0, 160, 60}, {200, 0, 200}}};
   draw_lines_and_text(canvas, kCell, 0, inks[0], 1);
   draw_lines_and_text(canvas, 2 * kCell, 0, inks[1], 2);
   draw_lines_and_text(canvas, 0, kCell, inks[2], 3);
@@ -139,7 +164,8 @@ std::filesystem::path write_demo_model(const std::filesystem::path& folder) {
   std::ofstream obj(folder / "demo.obj");
   obj << "# unscatter demo model: 20 mm cube, units mm, z up\nmtllib demo.mtl\nusemtl demo\n";
   for (const Face& f : faces)
-    for (const auto& c : f.corners) obj << "v " << 20 * c[0] << ' ' << 20 * c[1] << ' ' << 20 * c[2] << '\n';
+    for (const auto& c : f.corners)
+      obj << "v " << 20 * c[0] << ' ' << 20 * c[1] << ' ' << 20 * c[2] << '\n';
   // OBJ v runs upwards; the atlas has row 0 at the top. Corners 0..3 map to the cell's
   // bottom-left, bottom-right, top-right, top-left.
   for (const Face& f : faces) {
@@ -150,8 +176,10 @@ std::filesystem::path write_demo_model(const std::filesystem::path& folder) {
   }
   for (int f = 0; f < 6; ++f) {
     const int b = 4 * f + 1;
-    obj << "f " << b << '/' << b << ' ' << b + 1 << '/' << b + 1 << ' ' << b + 2 << '/' << b + 2 << '\n';
-    obj << "f " << b << '/' << b << ' ' << b + 2 << '/' << b + 2 << ' ' << b + 3 << '/' << b + 3 << '\n';
+    obj << "f " << b << '/' << b << ' ' << b + 1 << '/' << b + 1 << ' ' << b + 2 << '/' << b + 2
+        << '\n';
+    obj << "f " << b << '/' << b << ' ' << b + 2 << '/' << b + 2 << ' ' << b + 3 << '/' << b + 3
+        << '\n';
   }
   if (!obj || !mtl) throw OutputError(folder.string() + ": cannot write the demo model");
   return folder / "demo.obj";

@@ -2,9 +2,11 @@
 #include <tbb/global_control.h>
 
 #include <CLI/CLI.hpp>
+#include <csignal>
 #include <cstdio>
 #include <iostream>
 #include <memory>
+#include <nlohmann/json.hpp>
 #include <sstream>
 #include <thread>
 
@@ -12,7 +14,7 @@
 #include "core/common/error.h"
 #include "driver/cli_progress.h"
 #include "driver/demo_model.h"
-#include "driver/print_job.h"
+#include "driver/driver_loader.h"
 #include "formats/profile_json.h"
 
 namespace {
@@ -33,6 +35,7 @@ struct PrintArgs {
   bool force = false;
   bool allow_open = false;
   bool quiet = false;
+  std::string format = "voxelprint";
 };
 
 double unit_to_mm(const std::string& unit) {
@@ -70,52 +73,159 @@ std::string join_command_line(int argc, char** argv) {
   return line;
 }
 
-int run_print(const PrintArgs& args, const std::string& command_line) {
-  CliProgress progress(args.quiet);
-  CliProgress::install_signal_handler();
-  Diagnostics diagnostics([&](const std::string& message) {
-    progress.clear_line();
-    std::fprintf(stderr, "%s\n", message.c_str());
-  });
-  std::unique_ptr<tbb::global_control> threads;
-  if (args.threads > 0)
-    threads = std::make_unique<tbb::global_control>(tbb::global_control::max_allowed_parallelism,
-                                                    size_t(args.threads));
-  try {
-    PrintJobRequest request;
-    request.model = args.model;
-    request.out = args.out;
-    request.force = args.force;
-    request.threads = args.threads;
-    request.command_line = command_line;
-    if (args.mode != "direct")
-      throw InputError("--mode: '" + args.mode + "' is not available (modes: direct)");
-    request.settings.mode = PrintMode::Direct;
-    request.settings.seed = args.seed;
-    request.settings.allow_open = args.allow_open;
-    if (!args.units.empty()) request.settings.placement.unit_mm = unit_to_mm(args.units);
-    if (!args.scale.empty()) request.settings.placement.scale = parse_scale(args.scale);
-    if (args.size_mm != 0.0) request.settings.placement.size_mm = args.size_mm;
-    if (args.up == "x") request.settings.placement.up = UpAxis::X;
-    else if (args.up == "y") request.settings.placement.up = UpAxis::Y;
-    else if (args.up == "z") request.settings.placement.up = UpAxis::Z;
-    else throw InputError("--up: '" + args.up + "' is not one of x, y, z");
+// Host side of the progress callback: a new stage name starts a bar, 100 % ends it.
+struct ProgressRelay {
+  CliProgress* progress;
+  std::string stage;
+  bool open = false;
+};
 
-    const PrinterProfile profile =
-        load_profile(find_profile(args.profile, default_profile_dirs()), default_profile_dirs());
-    const PrintJobResult result = run_print_job(request, profile, progress, diagnostics);
-    progress.clear_line();
-    if (!args.quiet)
-      std::fprintf(stderr, "wrote %s: %d slices of %d x %d voxels in %.1f s\n",
-                   result.out.string().c_str(), result.slices, result.voxels[0], result.voxels[1],
-                   result.seconds);
-    return 0;
-  } catch (const CancelledError&) {
-    progress.clear_line();
-    std::fprintf(stderr, "unscatter: cancelled during stage '%s'; nothing was written\n",
-                 progress.stage().c_str());
+extern "C" void relay_progress(void* user, const char* stage, int percent) {
+  auto* relay = static_cast<ProgressRelay*>(user);
+  if (!relay->open || relay->stage != stage) {
+    if (relay->open) relay->progress->end();
+    relay->stage = stage;
+    relay->progress->start(stage);
+    relay->open = true;
+  }
+  if (percent >= 100) {
+    relay->progress->end();
+    relay->open = false;
+  } else {
+    relay->progress->wasInterrupted(percent);
+  }
+}
+
+extern "C" void relay_message(void* user, const char* message) {
+  static_cast<CliProgress*>(user)->clear_line();
+  std::fprintf(stderr, "%s\n", message);
+}
+
+struct HostOptions {
+  std::string driver;
+  std::vector<std::string> driver_paths;
+};
+
+// Finds the drivers and returns the one asked for (or the only / the "j750" one).
+std::vector<std::unique_ptr<LoadedDriver>> g_drivers;
+const unscatter_driver_v1& pick_driver(const HostOptions& host) {
+  std::vector<std::filesystem::path> extra(host.driver_paths.begin(), host.driver_paths.end());
+  std::vector<std::string> problems;
+  g_drivers = discover_drivers(driver_search_path(extra), &problems);
+  for (const auto& p : problems) std::fprintf(stderr, "warning: %s\n", p.c_str());
+  const std::string wanted = host.driver.empty() ? "j750" : host.driver;
+  for (const auto& d : g_drivers)
+    if (d->name() == wanted) return d->table();
+  if (host.driver.empty() && g_drivers.size() == 1) return g_drivers.front()->table();
+  throw Error("no driver named '" + wanted + "' found (see `unscatter drivers`)");
+}
+
+// Turns a status into the host's exit code and one-line message.
+int report_failure(unscatter_status status, const unscatter_driver_v1& driver, char* message,
+                   CliProgress& progress) {
+  progress.clear_line();
+  const std::string text = message ? message : "unknown error";
+  driver.free_string(message);
+  if (status == UNSCATTER_ERROR_CANCELLED) {
+    std::fprintf(stderr, "unscatter: cancelled: %s; nothing was written\n", text.c_str());
     return 130;
   }
+  std::fprintf(stderr, "unscatter: error: %s\n", text.c_str());
+  return status == UNSCATTER_ERROR_INTERNAL ? 2 : 1;
+}
+
+volatile int g_cancel = 0;
+extern "C" void host_on_sigint(int) {
+  g_cancel = 1;
+}
+
+int run_print(const PrintArgs& args, const HostOptions& host, const std::string& command_line) {
+  const unscatter_driver_v1& driver = pick_driver(host);
+  CliProgress progress(args.quiet);
+  std::signal(SIGINT, host_on_sigint);
+
+  unscatter_job_settings settings{};
+  settings.struct_size = sizeof settings;
+  settings.profile = args.profile.c_str();
+  settings.mode = args.mode.c_str();
+  if (!args.units.empty()) settings.unit_mm = unit_to_mm(args.units);
+  if (!args.scale.empty()) {
+    const glm::dvec3 scale = parse_scale(args.scale);
+    settings.scale[0] = scale.x;
+    settings.scale[1] = scale.y;
+    settings.scale[2] = scale.z;
+  }
+  settings.size_mm = args.size_mm;
+  if (args.up == "x")
+    settings.up = UNSCATTER_UP_X;
+  else if (args.up == "y")
+    settings.up = UNSCATTER_UP_Y;
+  else if (args.up == "z")
+    settings.up = UNSCATTER_UP_Z;
+  else
+    throw InputError("--up: '" + args.up + "' is not one of x, y, z");
+  settings.seed = args.seed;
+  settings.threads = args.threads;
+  settings.allow_open = args.allow_open ? 1 : 0;
+  settings.command_line = command_line.c_str();
+  settings.on_message = relay_message;
+  settings.message_user = &progress;
+
+  if (std::filesystem::exists(args.out) && !args.force)
+    throw OutputError(args.out + ": already exists (use --force to replace it)");
+  ProgressRelay relay{&progress, "", false};
+  char* error = nullptr;
+  unscatter_job* job = nullptr;
+  unscatter_status status =
+      driver.job_create_from_file(&settings, args.model.c_str(), &job, &error);
+  if (status != UNSCATTER_OK) return report_failure(status, driver, error, progress);
+  status = driver.job_run(job, relay_progress, &relay, &g_cancel, &error);
+  if (status == UNSCATTER_OK)
+    status = driver.job_export(job, args.format.c_str(), args.out.c_str(), args.force ? 1 : 0,
+                               relay_progress, &relay, &g_cancel, &error);
+  if (status != UNSCATTER_OK) {
+    driver.job_free(job);
+    return report_failure(status, driver, error, progress);
+  }
+  char* manifest_text = nullptr;
+  if (driver.job_manifest(job, &manifest_text, nullptr) == UNSCATTER_OK && !args.quiet) {
+    const auto manifest = nlohmann::json::parse(manifest_text);
+    progress.clear_line();
+    std::fprintf(stderr, "wrote %s (%s): %d slices of %d x %d voxels\n", args.out.c_str(),
+                 args.format.c_str(), manifest["slice_count"].get<int>(),
+                 manifest["voxels"][0].get<int>(), manifest["voxels"][1].get<int>());
+  }
+  driver.free_string(manifest_text);
+  driver.job_free(job);
+  return 0;
+}
+
+int run_drivers(const HostOptions& host) {
+  std::vector<std::filesystem::path> extra(host.driver_paths.begin(), host.driver_paths.end());
+  std::vector<std::string> problems;
+  const auto folders = driver_search_path(extra);
+  auto drivers = discover_drivers(folders, &problems);
+  for (const auto& p : problems) std::fprintf(stderr, "warning: %s\n", p.c_str());
+  for (const auto& d : drivers)
+    std::printf("%-10s %-8s %s\n           %s\n", d->name().c_str(), d->table().version(),
+                d->table().description(), d->path().string().c_str());
+  if (drivers.empty()) {
+    std::string searched;
+    for (const auto& f : folders) searched += " " + f.string();
+    std::fprintf(stderr, "unscatter: no drivers found in:%s\n", searched.c_str());
+    return 1;
+  }
+  return 0;
+}
+
+int run_formats(const HostOptions& host) {
+  const unscatter_driver_v1& driver = pick_driver(host);
+  for (size_t i = 0; i < driver.format_count(); ++i) {
+    const char *id = nullptr, *extension = nullptr, *description = nullptr;
+    driver.format_info(i, &id, &extension, &description);
+    std::printf("%-12s .%-6s %s\n", id, extension, description);
+  }
+  return 0;
 }
 
 int run_profiles() {
@@ -127,7 +237,9 @@ int run_profiles() {
   }
   for (const auto& p : listing)
     std::printf("%-16s %-40s %s%s\n", p.id.c_str(), p.name.c_str(), p.path.string().c_str(),
-                p.printable ? "" : "  (base: not printable)");
+                !p.error.empty() ? ("  (invalid: " + p.error + ")").c_str()
+                : p.printable    ? ""
+                                 : "  (base: not printable)");
   return 0;
 }
 
@@ -158,8 +270,29 @@ int main(int argc, char** argv) {
   print->add_flag("--force", print_args.force, "Replace an existing job folder");
   print->add_flag("--allow-open", print_args.allow_open, "Print meshes that are not closed");
   print->add_flag("--quiet", print_args.quiet, "No progress output");
+  print->add_option("--format", print_args.format, "Output format (see `unscatter formats`)")
+      ->capture_default_str();
 
-  app.add_subcommand("profiles", "List the printer profiles found");
+  HostOptions host;
+  for (CLI::App* sub : {print}) {
+    sub->add_option("--driver", host.driver,
+                    "Driver to use (default j750; see `unscatter drivers`)");
+    sub->add_option("--driver-path", host.driver_paths, "Extra folder to search for drivers");
+  }
+  CLI::App* drivers_app = app.add_subcommand("drivers", "List the print drivers found");
+  drivers_app->add_option("--driver-path", host.driver_paths, "Extra folder to search for drivers");
+  CLI::App* formats_app = app.add_subcommand("formats", "List the output formats of the driver");
+  formats_app->add_option("--driver", host.driver, "Driver to ask (default j750)");
+  formats_app->add_option("--driver-path", host.driver_paths, "Extra folder to search for drivers");
+
+  CLI::App* profiles_app =
+      app.add_subcommand("profiles", "List, show or validate printer profiles");
+  std::string show_name, validate_file;
+  CLI::App* show_app = profiles_app->add_subcommand(
+      "show", "Print a resolved profile and where each value came from");
+  show_app->add_option("name", show_name, "Profile name or JSON path")->required();
+  CLI::App* validate_app = profiles_app->add_subcommand("validate", "Check a profile file");
+  validate_app->add_option("file", validate_file, "Profile JSON file")->required();
 
   CalibrateOptions calibrate_options;
   std::string reflectance = "elek2017-eq4";
@@ -167,20 +300,23 @@ int main(int argc, char** argv) {
       "calibrate", "Derive material albedos and the RGB -> CMYKW table; write a new profile");
   calibrate_app->add_option("--base", calibrate_options.base, "Profile to calibrate (name or path)")
       ->capture_default_str();
-  calibrate_app->add_option("--out", calibrate_options.out, "The calibrated profile (PROFILE.json)")
-      ->required();
+  calibrate_app->add_option("--out", calibrate_options.out,
+                            "The calibrated profile (default: <user profile folder>/<id>.json)");
   calibrate_app->add_option("--table-size", calibrate_options.table_size, "Table nodes per axis")
       ->capture_default_str()
       ->check(CLI::Range(2, 65));
-  calibrate_app->add_option("--mixture-levels", calibrate_options.mixture_levels,
-                            "C, M, Y, K levels of the mixture grid")
+  calibrate_app
+      ->add_option("--mixture-levels", calibrate_options.mixture_levels,
+                   "C, M, Y, K levels of the mixture grid")
       ->capture_default_str()
       ->check(CLI::Range(2, 32));
   calibrate_app->add_option("--patches", calibrate_options.patches,
                             "Measured patch colours, CSV of material,R,G,B (8-bit sRGB)");
   calibrate_app->add_option("--reflectance", reflectance, "elek2017-eq4 or monte-carlo")
       ->capture_default_str();
-  calibrate_app->add_option("--id", calibrate_options.id, "Id of the new profile (default: file stem)");
+  calibrate_app->add_option(
+      "--id", calibrate_options.id,
+      "Id of the new profile (default: stem of --out, else <base id>-calibrated)");
   calibrate_app->add_option("--name", calibrate_options.name, "Name of the new profile");
   calibrate_app->add_option("--seed", calibrate_options.seed, "Random seed")->capture_default_str();
 
@@ -196,8 +332,29 @@ int main(int argc, char** argv) {
     return app.exit(e);
   }
   try {
-    if (print->parsed()) return run_print(print_args, join_command_line(argc, argv));
-    if (app.got_subcommand("profiles")) return run_profiles();
+    if (print->parsed()) return run_print(print_args, host, join_command_line(argc, argv));
+    if (drivers_app->parsed()) return run_drivers(host);
+    if (formats_app->parsed()) return run_formats(host);
+    if (show_app->parsed()) {
+      const auto dirs = default_profile_dirs();
+      std::fputs(
+          describe_resolved_profile(resolve_profile(find_profile(show_name, dirs), dirs)).c_str(),
+          stdout);
+      return 0;
+    }
+    if (validate_app->parsed()) {
+      const ProfileCheck check = validate_profile(validate_file, default_profile_dirs());
+      if (!check.ok) {
+        std::fprintf(stderr, "unscatter: error: %s\n", check.message.c_str());
+        return 1;
+      }
+      if (check.printable)
+        std::printf("%s: ok, printable\n", validate_file.c_str());
+      else
+        std::printf("ok: %s\n", check.message.c_str());
+      return 0;
+    }
+    if (profiles_app->parsed()) return run_profiles();
     if (calibrate_app->parsed()) {
       calibrate_options.reflectance_model = parse_reflectance_model(reflectance);
       return calibrate_command(calibrate_options, std::cerr);

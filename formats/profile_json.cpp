@@ -4,7 +4,7 @@
 #include <cerrno>
 #include <charconv>
 #include <cmath>
-#include <cstdlib>
+#include <cstdio>
 #include <cstring>
 #include <fstream>
 #include <limits>
@@ -840,97 +840,243 @@ PrinterProfile build_profile(const std::vector<Layer>& chain, const Validator& v
   return p;
 }
 
-}  // namespace
-
-std::vector<fs::path> default_profile_dirs() {
-  std::vector<fs::path> dirs;
-#ifdef UNSCATTER_SOURCE_PROFILE_DIR
-  dirs.emplace_back(UNSCATTER_SOURCE_PROFILE_DIR);
-#endif
-  std::error_code ec;
-  const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
-  if (!ec && !exe.empty())
-    dirs.push_back(
-        (exe.parent_path() / ".." / "share" / "unscatter" / "profiles").lexically_normal());
-  // XDG says a relative XDG_CONFIG_HOME is invalid and must be ignored.
-  const char* xdg = std::getenv("XDG_CONFIG_HOME");
-  const char* home = std::getenv("HOME");
-  if (xdg && *xdg && fs::path(xdg).is_absolute())
-    dirs.push_back(fs::path(xdg) / "unscatter" / "profiles");
-  else if (home && *home)
-    dirs.push_back(fs::path(home) / ".config" / "unscatter" / "profiles");
-  std::vector<fs::path> unique;
-  for (const auto& d : dirs)
-    if (std::find(unique.begin(), unique.end(), d) == unique.end()) unique.push_back(d);
-  return unique;
+// The loaded file's chain and the document its layers merge into, the root's keys first
+// overridden by each more derived file in turn.
+json merge_chain(const std::vector<Layer>& chain) {
+  json merged = chain.back().doc;
+  for (size_t i = chain.size() - 1; i-- > 0;) deep_merge(merged, chain[i].doc);
+  return merged;
 }
 
-fs::path find_profile(const std::string& name_or_path, const std::vector<fs::path>& dirs) {
-  std::error_code ec;
-  if (fs::is_regular_file(name_or_path, ec)) return name_or_path;
-  if (name_or_path.empty()) throw ProfileError("profile: empty profile name");
-  if (name_or_path.find('/') != std::string::npos)
-    throw ProfileError(one_line(name_or_path + ": profile file not found"));
-  const bool has_extension =
-      name_or_path.size() > 5 && name_or_path.compare(name_or_path.size() - 5, 5, ".json") == 0;
-  const std::string file_name = has_extension ? name_or_path : name_or_path + ".json";
-  // Later folders win, so the user's own folder can shadow a shipped profile.
-  for (auto it = dirs.rbegin(); it != dirs.rend(); ++it) {
-    const fs::path candidate = *it / file_name;
-    if (fs::is_regular_file(candidate, ec)) return candidate;
+// A JSON value on one line, with the spacing the profiles are written in ("[0, 255, 255]").
+std::string compact_json(const json& v) {
+  if (v.is_array() || v.is_object()) {
+    std::string out(1, v.is_array() ? '[' : '{');
+    bool first = true;
+    for (auto it = v.begin(); it != v.end(); ++it) {
+      if (!first) out += ", ";
+      first = false;
+      if (v.is_object()) out += json(it.key()).dump() + ": ";
+      out += compact_json(*it);
+    }
+    return out + (v.is_array() ? ']' : '}');
   }
-  std::string looked;
-  for (const auto& d : dirs) looked += (looked.empty() ? "" : ", ") + d.string();
-  throw ProfileError(one_line(file_name + ": profile '" + name_or_path + "' not found (looked in " +
-                              (looked.empty() ? std::string("no folder") : looked) + ")"));
+  return v.dump();
 }
+
+// Collects the leaves of `obj` in schema order, so that `show` reads like the documentation
+// (and like the shipped files) rather than in nlohmann's alphabetical order.
+class LeafCollector {
+ public:
+  LeafCollector(const Validator& validator, const std::vector<Layer>& chain)
+      : validator_(validator), chain_(chain) {}
+
+  std::vector<ProfileValue> run(const json& merged) {
+    std::vector<std::string> path;
+    walk(merged, "", Kind::Object, path);
+    return std::move(values_);
+  }
+
+ private:
+  void leaf(const json& v, const std::vector<std::string>& path) {
+    values_.push_back(
+        {join_path(path), compact_json(v), chain_[validator_.origin_index(path)].path});
+  }
+
+  void walk(const json& obj, const std::string& pattern, Kind kind,
+            std::vector<std::string>& path) {
+    if (kind == Kind::FreeObject) {
+      if (obj.empty()) leaf(obj, path);
+      for (auto it = obj.begin(); it != obj.end(); ++it) {
+        path.push_back(it.key());
+        if (it->is_object())
+          walk(*it, "", Kind::FreeObject, path);
+        else
+          leaf(*it, path);
+        path.pop_back();
+      }
+      return;
+    }
+    if (kind == Kind::RoleMap) {
+      for (MaterialRole r : kRoles) {
+        auto it = obj.find(role_name(r));
+        if (it == obj.end()) continue;
+        path.emplace_back(role_name(r));
+        walk(*it, pattern + ".*", Kind::Object, path);
+        path.pop_back();
+      }
+      return;
+    }
+    for (const auto& [def, name] : children_of(pattern)) {
+      auto it = obj.find(name);
+      if (it == obj.end()) continue;
+      path.push_back(name);
+      if (def->kind == Kind::Object || def->kind == Kind::RoleMap || def->kind == Kind::FreeObject)
+        walk(*it, def->key, def->kind, path);
+      else
+        leaf(*it, path);
+      path.pop_back();
+    }
+  }
+
+  const Validator& validator_;
+  const std::vector<Layer>& chain_;
+  std::vector<ProfileValue> values_;
+};
+
+// The Need::Print keys that `obj` lacks, "*" standing for each material present; within an
+// absent object only the object is named, as the loader would.
+void collect_missing_for_print(const json& obj, const std::string& pattern, Kind kind,
+                               std::vector<std::string>& path, std::vector<std::string>& out) {
+  if (kind == Kind::RoleMap) {
+    for (MaterialRole r : kRoles) {
+      auto it = obj.find(role_name(r));
+      if (it == obj.end() || !it->is_object()) continue;
+      path.emplace_back(role_name(r));
+      collect_missing_for_print(*it, pattern + ".*", Kind::Object, path, out);
+      path.pop_back();
+    }
+    return;
+  }
+  for (const auto& [def, name] : children_of(pattern)) {
+    auto it = obj.find(name);
+    path.push_back(name);
+    if (it == obj.end()) {
+      if (def->need == Need::Print) out.push_back(join_path(path));
+    } else if ((def->kind == Kind::Object || def->kind == Kind::RoleMap) && it->is_object()) {
+      collect_missing_for_print(*it, def->key, def->kind, path, out);
+    }
+    path.pop_back();
+  }
+}
+
+// "it lacks a, b and c, which ...": what a base needs before it can print.
+std::string lacking_text(const std::vector<std::string>& keys) {
+  std::string list;
+  for (size_t i = 0; i < keys.size(); ++i)
+    list += (i == 0 ? "" : i + 1 == keys.size() ? " and " : ", ") + keys[i];
+  return "it lacks " + list +
+         ", which 'unscatter calibrate' writes into a profile that inherits it";
+}
+
+std::string format_short(double v) {
+  char buffer[32];
+  std::snprintf(buffer, sizeof buffer, "%.6g", v);
+  return buffer;
+}
+
+}  // namespace
 
 PrinterProfile load_profile(const fs::path& path, const std::vector<fs::path>& dirs,
                             ProfileUse use) {
-  std::vector<Layer> chain = load_chain(path, dirs);
-  json merged = chain.back().doc;
-  for (size_t i = chain.size() - 1; i-- > 0;) deep_merge(merged, chain[i].doc);
+  const std::vector<Layer> chain = load_chain(path, dirs);
   Validator validator(chain, use);
-  validator.run(merged);
+  validator.run(merge_chain(chain));
   return build_profile(chain, validator, use);
 }
 
-std::vector<ProfileListing> list_profiles(const std::vector<fs::path>& dirs) {
-  std::map<std::string, fs::path> by_name;  // later folders win, as in find_profile
-  for (const auto& dir : dirs) {
-    std::error_code ec;
-    for (fs::directory_iterator it(dir, ec), end; !ec && it != end; it.increment(ec)) {
-      const fs::path& file = it->path();
-      std::error_code type_ec;
-      if (file.extension() == ".json" && fs::is_regular_file(file, type_ec))
-        by_name[file.stem().string()] = file;
-    }
+ResolvedProfile resolve_profile(const fs::path& path, const std::vector<fs::path>& dirs) {
+  const std::vector<Layer> chain = load_chain(path, dirs);
+  const json merged = merge_chain(chain);
+  ResolvedProfile out;
+  for (const Layer& layer : chain) out.chain.push_back(layer.path);
+  out.has_mapping = merged.contains("mapping");
+
+  // As a base first: that is what every profile must be, and it is what show reports from.
+  Validator base(chain, ProfileUse::Base);
+  base.run(merged);
+  out.profile = build_profile(chain, base, ProfileUse::Base);
+  out.values = LeafCollector(base, chain).run(merged);
+  std::vector<std::string> key_path;
+  collect_missing_for_print(merged, "", Kind::Object, key_path, out.missing_for_print);
+  // As build_profile finds it: relative to the file that sets the key, not the loaded file.
+  if (const auto it = base.values().find("mapping.table"); it != base.values().end()) {
+    out.table_file = it->second.text;
+    if (out.table_file.is_relative())
+      out.table_file = base.origin({"mapping", "table"}).parent_path() / out.table_file;
   }
-  std::vector<ProfileListing> out;
-  for (const auto& [stem, file] : by_name) {
-    ProfileListing listing;
-    listing.path = file;
-    try {
-      const PrinterProfile p = load_profile(file, dirs, ProfileUse::Print);
-      listing.id = p.id;
-      listing.name = p.name;
-      listing.printable = true;
-    } catch (const ProfileError&) {
-      try {
-        const PrinterProfile p = load_profile(file, dirs, ProfileUse::Base);
-        listing.id = p.id;
-        listing.name = p.name;
-      } catch (const ProfileError& e) {
-        listing.id = stem;
-        listing.error = e.what();
-      }
-    }
-    out.push_back(std::move(listing));
+  try {
+    Validator print(chain, ProfileUse::Print);
+    print.run(merged);
+    out.profile = build_profile(chain, print, ProfileUse::Print);
+    out.printable = true;
+  } catch (const ProfileError& e) {
+    out.print_error = e.what();
   }
-  std::sort(out.begin(), out.end(), [](const ProfileListing& a, const ProfileListing& b) {
-    return a.id != b.id ? a.id < b.id : a.path < b.path;
-  });
   return out;
+}
+
+std::string why_not_printable(const ResolvedProfile& r) {
+  if (r.printable) return {};
+  if (r.has_mapping || r.missing_for_print.empty() || r.chain.empty()) return r.print_error;
+  return one_line(r.chain.front().string() +
+                  ": a base profile, not printable: " + lacking_text(r.missing_for_print));
+}
+
+std::string describe_resolved_profile(const ResolvedProfile& r) {
+  // Files by name, unless the chain has two of one name (a user file shadowing the shipped
+  // file it inherits): then by path, so that no value is attributed ambiguously.
+  bool names_unique = true;
+  for (size_t i = 0; i < r.chain.size(); ++i)
+    for (size_t j = 0; j < i; ++j)
+      if (r.chain[i].filename() == r.chain[j].filename()) names_unique = false;
+  const auto file_label = [&](const fs::path& p) {
+    return names_unique ? p.filename().string() : p.string();
+  };
+
+  const PrinterProfile& p = r.profile;
+  std::ostringstream out;
+  out << p.id << ": " << p.name << "\n";
+  out << "inherits chain (each file overrides those below it):\n";
+  size_t label_width = 0;
+  for (const auto& file : r.chain) label_width = std::max(label_width, file_label(file).size());
+  for (const auto& file : r.chain) {
+    const std::string label = file_label(file);
+    out << "  " << label;
+    if (names_unique) out << std::string(label_width - label.size() + 2, ' ') << file.string();
+    out << "\n";
+  }
+  // A profile with a mapping claims to print, so its failure is an error, not a base's gap.
+  out << "printable: ";
+  if (r.printable)
+    out << "yes";
+  else if (r.has_mapping || r.missing_for_print.empty())
+    out << "no, broken: " << r.print_error;
+  else
+    out << "no, a base profile to inherit or calibrate: " << lacking_text(r.missing_for_print);
+  out << "\n";
+
+  out << "values (each from the most derived file that sets it):\n";
+  // Align the sources, but let an outlier such as the recorded command run long rather than
+  // push every other line far to the right.
+  constexpr size_t kMaxColumn = 56;
+  size_t column = 0;
+  for (const auto& v : r.values) {
+    const size_t width = v.key.size() + 3 + v.value.size();
+    if (width <= kMaxColumn) column = std::max(column, width);
+  }
+  for (const auto& v : r.values) {
+    const std::string text = v.key + " = " + v.value;
+    out << "  " << text << std::string(text.size() < column ? column - text.size() + 3 : 3, ' ')
+        << "(" << file_label(v.source) << ")\n";
+  }
+
+  out << "derived:\n";
+  out << "  printer voxel = " << format_short(p.pitch_x_mm()) << " x "
+      << format_short(p.pitch_y_mm()) << " x " << format_short(p.layer_mm) << " mm ("
+      << format_short(p.dpi_x) << " x " << format_short(p.dpi_y) << " dpi, "
+      << format_short(p.layer_mm * 1000.0) << " um layers)\n";
+  out << "  solution voxel = " << format_short(p.solution_voxel_mm())
+      << " mm (the coarsest printer axis)\n";
+  out << "  tray = " << format_short(p.tray_mm[0]) << " x " << format_short(p.tray_mm[1]) << " x "
+      << format_short(p.tray_mm[2]) << " mm, at most "
+      << static_cast<long long>(std::floor(p.tray_mm[2] / p.layer_mm + 1e-9)) << " layers\n";
+  if (r.printable)
+    out << "  mapping table = " << r.table_file.lexically_normal().string() << " (" << p.cmykw.size
+        << "^3 nodes, "
+        << (p.reflectance_model == ReflectanceModel::MonteCarlo ? "monte-carlo" : "elek2017-eq4")
+        << ", " << p.mixture_levels << " mixture levels)\n";
+  return out.str();
 }
 
 }  // namespace unscatter

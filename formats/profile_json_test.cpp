@@ -2,9 +2,15 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cstdlib>
 #include <fstream>
 #include <functional>
+#include <optional>
+#include <sstream>
 #include <string>
+#include <tuple>
+#include <utility>
 #include <vector>
 
 #include <nlohmann/json.hpp>
@@ -18,6 +24,32 @@ namespace {
 namespace fs = std::filesystem;
 using nlohmann::json;
 using testing::TempDir;
+
+// Sets (or, with nullopt, unsets) an environment variable for one scope: the profile folders
+// follow XDG_CONFIG_HOME, HOME and UNSCATTER_PROFILE_PATH, and the tests of one binary share
+// one process.
+class ScopedEnv {
+ public:
+  ScopedEnv(const char* name, std::optional<std::string> value) : name_(name) {
+    if (const char* old = std::getenv(name)) old_ = old;
+    if (value)
+      setenv(name, value->c_str(), 1);
+    else
+      unsetenv(name);
+  }
+  ~ScopedEnv() {
+    if (old_)
+      setenv(name_, old_->c_str(), 1);
+    else
+      unsetenv(name_);
+  }
+  ScopedEnv(const ScopedEnv&) = delete;
+  ScopedEnv& operator=(const ScopedEnv&) = delete;
+
+ private:
+  const char* name_;
+  std::optional<std::string> old_;
+};
 
 void write_file(const fs::path& path, const std::string& text) {
   fs::create_directories(path.parent_path());
@@ -531,6 +563,327 @@ TEST(ProfileJson, DefaultDirsEndWithUserConfig) {
   ASSERT_FALSE(dirs.empty());
   EXPECT_EQ(dirs.back().filename(), "profiles");
   EXPECT_NE(dirs.back().string().find("unscatter"), std::string::npos);
+}
+
+// ---------------------------------------------------------------------------------------------
+// Profile folders (formats/profile_bundle.h)
+
+TEST(ProfileDirs, UserFolderFollowsXdgThenHome) {
+  {
+    ScopedEnv xdg("XDG_CONFIG_HOME", "/tmp/xdg-test");
+    ScopedEnv home("HOME", "/home/someone");
+    EXPECT_EQ(user_profile_dir(), fs::path("/tmp/xdg-test/unscatter/profiles"));
+  }
+  {
+    // A relative XDG_CONFIG_HOME is invalid (XDG Base Directory spec) and ignored.
+    ScopedEnv xdg("XDG_CONFIG_HOME", "relative/config");
+    ScopedEnv home("HOME", "/home/someone");
+    EXPECT_EQ(user_profile_dir(), fs::path("/home/someone/.config/unscatter/profiles"));
+  }
+  {
+    ScopedEnv xdg("XDG_CONFIG_HOME", std::nullopt);
+    ScopedEnv home("HOME", std::nullopt);
+    EXPECT_TRUE(user_profile_dir().empty());
+    for (const auto& d : default_profile_dirs()) EXPECT_FALSE(d.empty());
+  }
+}
+
+TEST(ProfileDirs, OrderIsSourceInstalledSystemEnvUser) {
+  TempDir dir;
+  ScopedEnv xdg("XDG_CONFIG_HOME", (dir.path / "config").string());
+  ScopedEnv extra("UNSCATTER_PROFILE_PATH",
+                  (dir.path / "one").string() + "::" + (dir.path / "two").string() + "/");
+  const fs::path source = (testing::source_dir() / "driver" / "profiles").lexically_normal();
+  const fs::path user = dir.path / "config" / "unscatter" / "profiles";
+
+  // Nothing installed beside the program: a development build, which sees the source tree.
+  const fs::path absent = dir.path / "prefix" / "share" / "unscatter" / "profiles";
+  const std::vector<fs::path> dev{source,           absent,           system_profile_dir(),
+                                  dir.path / "one", dir.path / "two", user};
+  EXPECT_EQ(default_profile_dirs(absent), dev);
+  EXPECT_EQ(vendor_profile_dirs(absent),
+            (std::vector<fs::path>{source, absent, system_profile_dir()}));
+
+  // Installed: the source tree is no longer searched.
+  fs::create_directories(absent);
+  const std::vector<fs::path> installed{absent, system_profile_dir(), dir.path / "one",
+                                        dir.path / "two", user};
+  EXPECT_EQ(default_profile_dirs(absent), installed);
+  // Installed in /usr: the system folder is that one and is listed once.
+  const auto usr = default_profile_dirs(system_profile_dir());
+  EXPECT_EQ(std::count(usr.begin(), usr.end(), system_profile_dir()), 1);
+  EXPECT_EQ(usr.back(), user);
+
+  // The executable's own bundle: <exe dir>/../share/unscatter/profiles.
+  const fs::path exe = fs::read_symlink("/proc/self/exe");
+  EXPECT_EQ(
+      installed_profile_dir(),
+      (exe.parent_path().parent_path() / "share" / "unscatter" / "profiles").lexically_normal());
+  EXPECT_EQ(default_profile_dirs(), default_profile_dirs(installed_profile_dir()));
+}
+
+// ---------------------------------------------------------------------------------------------
+// The committed test bundle (tests/data/profiles/README.md): base and vendor layers in a
+// system folder, a user layer in a user folder.
+
+fs::path bundle_dir() {
+  return testing::source_dir() / "tests" / "data" / "profiles";
+}
+
+std::vector<fs::path> bundle_dirs() {
+  return {bundle_dir() / "system", bundle_dir() / "user"};
+}
+
+// The value of `key` in show's list and the file name it is attributed to.
+std::pair<std::string, std::string> shown(const ResolvedProfile& r, const std::string& key) {
+  for (const auto& v : r.values)
+    if (v.key == key) return {v.value, v.source.filename().string()};
+  ADD_FAILURE() << key << " not shown";
+  return {};
+}
+
+TEST(ProfileBundle, ThreeLayersResolveAsDocumented) {
+  const fs::path mine = find_profile("testjet-mine", bundle_dirs());
+  EXPECT_EQ(mine, bundle_dir() / "user" / "testjet-mine.json");
+  const ResolvedProfile r = resolve_profile(mine, bundle_dirs());
+  EXPECT_EQ(r.chain, (std::vector<fs::path>{mine, bundle_dir() / "system" / "testjet.json",
+                                            bundle_dir() / "system" / "testjet-base.json"}));
+  ASSERT_TRUE(r.printable) << r.print_error;
+  EXPECT_TRUE(r.has_mapping);
+
+  // The README's table, row by row: value and the layer that wins.
+  using Row = std::tuple<const char*, const char*, const char*>;
+  for (const auto& [key, value, file] : {
+           Row{"id", "\"testjet-mine\"", "testjet-mine.json"},
+           Row{"name", "\"My TestJet\"", "testjet-mine.json"},
+           Row{"vendor", "\"Test Vendor\"", "testjet-base.json"},
+           Row{"tray", "\"490 x 390 x 200 mm\"", "testjet-base.json"},
+           Row{"layer_thickness", "\"16 um\"", "testjet.json"},
+           Row{"clear_coat", "\"0.2 mm\"", "testjet-mine.json"},
+           Row{"materials.cyan.name", "\"TestCyan\"", "testjet-base.json"},
+           Row{"materials.cyan.label", "[10, 200, 200]", "testjet-mine.json"},
+           Row{"materials.cyan.albedo", "[0.07, 0.82, 0.97]", "testjet.json"},
+           Row{"materials.cyan.g", "0.5", "testjet-mine.json"},
+           Row{"materials.magenta.g", "0.45", "testjet-mine.json"},
+           Row{"materials.yellow.g", "0.4", "testjet-base.json"},
+           Row{"materials.clear.albedo", "[0, 0, 0]", "testjet-base.json"},
+           Row{"mapping.table", "\"testjet.data/cmykw_table.tsv\"", "testjet.json"},
+           Row{"calibration.command", "\"written by hand for the profile tests\"", "testjet.json"},
+           Row{"calibration.notes", "\"thicker clear coat for outdoor parts\"",
+               "testjet-mine.json"},
+       }) {
+    SCOPED_TRACE(key);
+    EXPECT_EQ(shown(r, key), (std::pair<std::string, std::string>{value, file}));
+  }
+  // "inherits" is the chain, not a value: it is never merged.
+  for (const auto& v : r.values) EXPECT_NE(v.key, "inherits");
+
+  // The values as loaded agree.
+  const PrinterProfile& p = r.profile;
+  EXPECT_EQ(p.id, "testjet-mine");
+  EXPECT_NEAR(p.layer_mm, 0.016, 1e-12);
+  EXPECT_DOUBLE_EQ(p.clear_coat_mm, 0.2);
+  EXPECT_EQ(p.material(MaterialRole::Cyan).label, (std::array<unsigned char, 3>{10, 200, 200}));
+  EXPECT_DOUBLE_EQ(p.material(MaterialRole::Magenta).g.z, 0.45);  // scalar replaces the array
+  EXPECT_EQ(p.cmykw.size, 2);  // relative to testjet.json's folder
+
+  // Schema order: id first, materials in role order, calibration last.
+  ASSERT_FALSE(r.values.empty());
+  EXPECT_EQ(r.values.front().key, "id");
+  EXPECT_EQ(r.values.back().key.rfind("calibration.", 0), 0u);
+  size_t cyan = 0, clear = 0;
+  for (size_t i = 0; i < r.values.size(); ++i) {
+    if (r.values[i].key == "materials.cyan.name") cyan = i;
+    if (r.values[i].key == "materials.clear.name") clear = i;
+  }
+  EXPECT_LT(cyan, clear);
+}
+
+TEST(ProfileBundle, ShowAttributesEveryKeyToItsFile) {
+  const ResolvedProfile r =
+      resolve_profile(find_profile("testjet-mine", bundle_dirs()), bundle_dirs());
+  const std::string text = describe_resolved_profile(r);
+  std::vector<std::string> lines;
+  std::istringstream in(text);
+  for (std::string line; std::getline(in, line);) lines.push_back(line);
+  const auto has_line = [&](const std::string& start, const std::string& end) {
+    for (const auto& line : lines)
+      if (line.rfind(start, 0) == 0 && line.size() >= end.size() &&
+          line.compare(line.size() - end.size(), end.size(), end) == 0)
+        return true;
+    return false;
+  };
+  EXPECT_EQ(lines.at(0), "testjet-mine: My TestJet");
+  EXPECT_TRUE(
+      has_line("  testjet-mine.json ", (bundle_dir() / "user" / "testjet-mine.json").string()))
+      << text;
+  EXPECT_TRUE(has_line("  testjet-base.json ", "testjet-base.json")) << text;
+  EXPECT_TRUE(has_line("printable: yes", "yes")) << text;
+  EXPECT_TRUE(has_line("  materials.cyan.label = [10, 200, 200] ", "(testjet-mine.json)")) << text;
+  EXPECT_TRUE(has_line("  materials.cyan.albedo = [0.07, 0.82, 0.97] ", "(testjet.json)")) << text;
+  EXPECT_TRUE(has_line("  materials.cyan.name = \"TestCyan\" ", "(testjet-base.json)")) << text;
+  EXPECT_TRUE(has_line("  layer_thickness = \"16 um\" ", "(testjet.json)")) << text;
+  EXPECT_TRUE(has_line("  printer voxel = 0.0423333 x 0.0846667 x 0.016 mm", "um layers)")) << text;
+  EXPECT_TRUE(has_line("  solution voxel = 0.0846667 mm", ")")) << text;
+  EXPECT_TRUE(
+      has_line("  mapping table = " + (bundle_dir() / "system" / "testjet.data" / "cmykw_table.tsv")
+                                          .lexically_normal()
+                                          .string(),
+               "(2^3 nodes, elek2017-eq4, 4 mixture levels)"))
+      << text;
+  // One value per line: as many value lines as leaves.
+  size_t value_lines = 0;
+  for (const auto& line : lines)
+    if (line.find(" = ") != std::string::npos && line.back() == ')' &&
+        line.find("  (") != std::string::npos)
+      ++value_lines;
+  EXPECT_EQ(value_lines, r.values.size()) << text;
+}
+
+TEST(ProfileBundle, FoundThroughTheEnvironment) {
+  // The same layers through the real folders: the bundle's system folder on
+  // UNSCATTER_PROFILE_PATH, the user layer in $XDG_CONFIG_HOME/unscatter/profiles.
+  TempDir dir;
+  ScopedEnv xdg("XDG_CONFIG_HOME", dir.path.string());
+  ScopedEnv extra("UNSCATTER_PROFILE_PATH", (bundle_dir() / "system").string());
+  fs::create_directories(user_profile_dir());
+  fs::copy_file(bundle_dir() / "user" / "testjet-mine.json",
+                user_profile_dir() / "testjet-mine.json");
+  const auto dirs = default_profile_dirs();
+  const fs::path mine = find_profile("testjet-mine", dirs);
+  EXPECT_EQ(mine, user_profile_dir() / "testjet-mine.json");
+  const ResolvedProfile r = resolve_profile(mine, dirs);
+  ASSERT_EQ(r.chain.size(), 3u);
+  EXPECT_EQ(r.chain[1], bundle_dir() / "system" / "testjet.json");
+  EXPECT_TRUE(r.printable) << r.print_error;
+
+  bool listed = false;
+  for (const ProfileListing& l : list_profiles(dirs))
+    if (l.id == "testjet-mine") listed = l.printable && l.path == mine && l.error.empty();
+  EXPECT_TRUE(listed);
+}
+
+TEST(ProfileBundle, UserFileShadowingTheVendorFileItInherits) {
+  // A user's "testjet.json" that inherits "testjet" shadows the vendor's file by name and
+  // still builds on it; show then names files by path, both being testjet.json.
+  TempDir dir;
+  write_json(dir.path / "testjet.json", json{{"inherits", "testjet"}, {"clear_coat", "0.3 mm"}});
+  const std::vector<fs::path> dirs{bundle_dir() / "system", dir.path};
+  const fs::path found = find_profile("testjet", dirs);
+  EXPECT_EQ(found, dir.path / "testjet.json");
+  const ResolvedProfile r = resolve_profile(found, dirs);
+  ASSERT_EQ(r.chain.size(), 3u);
+  EXPECT_EQ(r.profile.id, "testjet");  // from the vendor's file
+  EXPECT_DOUBLE_EQ(r.profile.clear_coat_mm, 0.3);
+  const std::string text = describe_resolved_profile(r);
+  const auto line_of = [&](const std::string& start) {
+    std::istringstream in(text);
+    for (std::string line; std::getline(in, line);)
+      if (line.rfind(start, 0) == 0) return line;
+    return std::string();
+  };
+  const std::string user_line = line_of("  clear_coat = \"0.3 mm\" ");
+  EXPECT_NE(user_line.find("   (" + (dir.path / "testjet.json").string() + ")"), std::string::npos)
+      << text;
+  const std::string vendor_line = line_of("  layer_thickness = \"16 um\" ");
+  EXPECT_NE(vendor_line.find("(" + (bundle_dir() / "system" / "testjet.json").string() + ")"),
+            std::string::npos)
+      << text;
+}
+
+TEST(ProfileBundle, BadFilesGiveOneLineErrorsNamingFileAndKey) {
+  const std::vector<fs::path> dirs{bundle_dir() / "system"};
+  const fs::path bad = bundle_dir() / "bad";
+  expect_error(bad / "cycle-a.json",
+               {"cycle-a.json: inherits: cycle cycle-a -> cycle-b -> cycle-a"}, ProfileUse::Base,
+               "", dirs);
+  expect_error(bad / "unknown-key.json",
+               {"unknown-key.json: materials.cyan.sigmat: unknown key", "did you mean 'sigma_t'"},
+               ProfileUse::Base, "", dirs);
+  expect_error(bad / "label-clash.json",
+               {"label-clash.json: materials.white.label: 0 255 255 is also the label of "
+                "materials.cyan"},
+               ProfileUse::Base, "", dirs);
+  expect_error(bad / "label-background.json",
+               {"label-background.json: materials.black.label: 0 0 0 is the background"},
+               ProfileUse::Base, "", dirs);
+  expect_error(bad / "missing-material.json",
+               {"missing-material.json: materials.clear: missing", "all six materials"},
+               ProfileUse::Base, "", dirs);
+  // validate_profile reports the same lines without throwing.
+  for (const char* name :
+       {"cycle-a", "unknown-key", "label-clash", "label-background", "missing-material"}) {
+    SCOPED_TRACE(name);
+    const ProfileCheck check = validate_profile(bad / (std::string(name) + ".json"), dirs);
+    EXPECT_FALSE(check.ok);
+    EXPECT_FALSE(check.message.empty());
+    EXPECT_EQ(check.message.find('\n'), std::string::npos);
+  }
+}
+
+TEST(ProfileValidate, PrintableBaseAndBroken) {
+  const std::vector<fs::path> dirs{bundle_dir() / "system"};
+  const ProfileCheck printable =
+      validate_profile(bundle_dir() / "user" / "testjet-mine.json", dirs);
+  EXPECT_TRUE(printable.ok);
+  EXPECT_TRUE(printable.printable);
+  EXPECT_TRUE(printable.message.empty()) << printable.message;
+
+  // A base is accepted, with what printing would need.
+  const ProfileCheck base = validate_profile(bundle_dir() / "system" / "testjet-base.json", dirs);
+  EXPECT_TRUE(base.ok) << base.message;
+  EXPECT_FALSE(base.printable);
+  EXPECT_NE(base.message.find("testjet-base.json: a base profile, not printable: it lacks "
+                              "materials.cyan.albedo, materials.magenta.albedo, "
+                              "materials.yellow.albedo, materials.black.albedo, "
+                              "materials.white.albedo and mapping, which 'unscatter calibrate'"),
+            std::string::npos)
+      << base.message;
+  EXPECT_EQ(base.message.find('\n'), std::string::npos);
+
+  // A profile with a mapping claims to print: a missing table is an error, not a base's gap.
+  TempDir dir;
+  write_json(dir.path / "stale.json", print_profile());  // its table.tsv is not there
+  const ProfileCheck broken = validate_profile(dir.path / "stale.json", {});
+  EXPECT_FALSE(broken.ok);
+  EXPECT_NE(broken.message.find("stale.json: mapping.table:"), std::string::npos) << broken.message;
+  const auto list = list_profiles({dir.path});
+  ASSERT_EQ(list.size(), 1u);
+  EXPECT_EQ(list[0].id, "printable");
+  EXPECT_FALSE(list[0].error.empty());
+
+  const ProfileCheck absent = validate_profile(dir.path / "absent.json", {});
+  EXPECT_FALSE(absent.ok);
+  EXPECT_NE(absent.message.find("cannot read profile"), std::string::npos) << absent.message;
+}
+
+TEST(ProfileShow, ShippedJ750) {
+  const fs::path dir = testing::source_dir() / "driver" / "profiles";
+  const ResolvedProfile r = resolve_profile(dir / "j750.json", {dir});
+  ASSERT_TRUE(r.printable) << r.print_error;
+  EXPECT_EQ(r.chain, (std::vector<fs::path>{dir / "j750.json", dir / "polyjet-base.json"}));
+  EXPECT_EQ(shown(r, "materials.cyan.label"),
+            (std::pair<std::string, std::string>{"[0, 255, 255]", "polyjet-base.json"}));
+  EXPECT_EQ(shown(r, "materials.cyan.albedo").second, "j750.json");
+  EXPECT_EQ(shown(r, "mapping.mixture_levels"),
+            (std::pair<std::string, std::string>{"14", "j750.json"}));
+  const std::string text = describe_resolved_profile(r);
+  EXPECT_NE(text.find("solution voxel = 0.0846667 mm"), std::string::npos) << text;
+  EXPECT_NE(text.find("(33^3 nodes, elek2017-eq4, 14 mixture levels)"), std::string::npos) << text;
+
+  // A base shows too, saying why it cannot print.
+  const ResolvedProfile base = resolve_profile(dir / "polyjet-base.json", {dir});
+  EXPECT_FALSE(base.printable);
+  const std::string base_text = describe_resolved_profile(base);
+  EXPECT_EQ(base.missing_for_print,
+            (std::vector<std::string>{"materials.cyan.albedo", "materials.magenta.albedo",
+                                      "materials.yellow.albedo", "materials.black.albedo",
+                                      "materials.white.albedo", "mapping"}));
+  EXPECT_TRUE(r.missing_for_print.empty());
+  EXPECT_NE(base_text.find("printable: no, a base profile to inherit or calibrate: it lacks "
+                           "materials.cyan.albedo, "),
+            std::string::npos)
+      << base_text;
 }
 
 TEST(PrinterProfile, RoleNames) {

@@ -14,6 +14,8 @@ PACKAGES=(
   libgtest-dev libgmock-dev
   libtbb-dev
   nlohmann-json3-dev libcli11-dev libtinyobjloader-dev
+  libzip-dev                              # the .gcvf output (a zip of PNG slices)
+  help2man dpkg-dev                       # man page from --help; .deb packages
 )
 
 missing=()

@@ -26,3 +26,36 @@ foreach(src ${TEST_SOURCES})
   add_dependencies(${name} unscatter)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 endforeach()
+
+# The driver ABI from C: a minimal C99 host, a driver of the wrong ABI version, and a C++
+# compile check of the header, all with warnings as errors.
+add_executable(c_host c_host/c_host.c)
+set_target_properties(c_host PROPERTIES C_STANDARD 99 C_STANDARD_REQUIRED ON C_EXTENSIONS OFF)
+target_compile_options(c_host PRIVATE -Wall -Wextra -pedantic -Werror)
+target_link_libraries(c_host PRIVATE unscatter_abi ${CMAKE_DL_LIBS})
+
+add_library(bad_abi_driver SHARED c_host/bad_abi_driver.c)
+set_target_properties(bad_abi_driver PROPERTIES C_STANDARD 99 C_EXTENSIONS OFF
+  LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/test-drivers/bad)
+target_compile_options(bad_abi_driver PRIVATE -Wall -Wextra -pedantic -Werror)
+target_link_libraries(bad_abi_driver PRIVATE unscatter_abi)
+
+add_executable(abi_header_check c_host/abi_header_check.cpp)
+target_compile_options(abi_header_check PRIVATE -Wall -Wextra -Wpedantic -Werror)
+target_link_libraries(abi_header_check PRIVATE unscatter_abi)
+add_test(NAME AbiHeader.CompilesAsCxx COMMAND abi_header_check)
+
+target_compile_definitions(unscatter_test_support PUBLIC
+  UNSCATTER_C_HOST="$<TARGET_FILE:c_host>"
+  UNSCATTER_J750_DRIVER="$<TARGET_FILE:unscatter_j750_driver>"
+  UNSCATTER_BAD_DRIVER_DIR="${CMAKE_BINARY_DIR}/test-drivers/bad")
+target_link_libraries(unscatter_test_support PUBLIC PkgConfig::ZIP)
+foreach(src ${TEST_SOURCES})
+  get_filename_component(name ${src} NAME_WE)
+  add_dependencies(${name} c_host bad_abi_driver unscatter_j750_driver)
+endforeach()
+
+# The .deb: contents, install into a temporary root, run the installed binary and C host.
+add_test(NAME Package.InstallsAndRuns
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/package_test.sh ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR})
+set_tests_properties(Package.InstallsAndRuns PROPERTIES TIMEOUT 600 RUN_SERIAL TRUE)

@@ -70,14 +70,16 @@ void check_direct_print(const fs::path& model, const std::string& extra_args) {
   // the same grid) to know which printer voxels lie in the outer 0.1 mm and under which sample.
   JobSettings settings;
   settings.placement.size_mm = 30.0;
-  PreparedJob job = prepare_job(std::move(scene), profile, settings, null_interrupter(), diagnostics);
+  PreparedJob job =
+      prepare_job(std::move(scene), profile, settings, null_interrupter(), diagnostics);
   ASSERT_EQ(job.printer.nz, int(files.size()));
 
   // Samples whose texture is nearly uniform around them (all samples within 4 voxels differ by
   // less than 0.03 in sRGB), grouped by colour.
   const auto& samples = job.grid.samples;
   openvdb::Int32Grid surface_index(-1);
-  for (size_t s = 0; s < samples.size(); ++s) surface_index.tree().setValue(samples[s].voxel, int(s));
+  for (size_t s = 0; s < samples.size(); ++s)
+    surface_index.tree().setValue(samples[s].voxel, int(s));
   openvdb::Int32Grid::ConstAccessor surface_at(surface_index.tree());
   std::vector<int> group(samples.size(), -1);
   std::map<std::tuple<int, int, int>, int> group_of_colour;
@@ -112,7 +114,8 @@ void check_direct_print(const fs::path& model, const std::string& extra_args) {
   openvdb::Int32Grid::ConstAccessor nearest(job.grid.nearest_sample->tree());
   const double h = job.grid.voxel_mm;
   int mixing_index[kMixingMaterials];
-  for (int m = 0; m < kMixingMaterials; ++m) mixing_index[m] = profile.material_index(MaterialRole(m));
+  for (int m = 0; m < kMixingMaterials; ++m)
+    mixing_index[m] = profile.material_index(MaterialRole(m));
   for (size_t k = 0; k < files.size(); ++k) {
     const RgbImage slice = read_png(files[k]);
     ASSERT_EQ(slice.width, first.width);
@@ -148,8 +151,8 @@ void check_direct_print(const fs::path& model, const std::string& extra_args) {
     if (t.voxels < 5000) continue;
     ++regions_checked;
     for (int m = 0; m < kMixingMaterials; ++m)
-      EXPECT_NEAR(t.measured[size_t(m)] / double(t.voxels), t.expected[size_t(m)] / double(t.voxels),
-                  0.05)
+      EXPECT_NEAR(t.measured[size_t(m)] / double(t.voxels),
+                  t.expected[size_t(m)] / double(t.voxels), 0.05)
           << "material " << m << " over " << t.voxels << " shell voxels";
   }
   EXPECT_GE(regions_checked, 1);
@@ -190,9 +193,10 @@ TEST(DirectPrint, TruncatedGlbIsRefused) {
 TEST(DirectPrint, OpenMeshIsRefusedWithTheNumberOfOpenEdges) {
   testing::TempDir dir;
   const fs::path obj = dir.path / "open.obj";
-  std::ofstream(obj) << "v 0 0 0\nv 10 0 0\nv 10 10 0\nv 0 10 0\nv 0 0 10\nv 10 0 10\nv 10 10 10\nv 0 10 10\n"
-                        "f 1 3 2\nf 1 4 3\nf 5 6 7\nf 5 7 8\nf 1 2 6\nf 1 6 5\nf 2 3 7\nf 2 7 6\n"
-                        "f 3 4 8\nf 3 8 7\n";  // the -x side is missing
+  std::ofstream(obj)
+      << "v 0 0 0\nv 10 0 0\nv 10 10 0\nv 0 10 0\nv 0 0 10\nv 10 0 10\nv 10 10 10\nv 0 10 10\n"
+         "f 1 3 2\nf 1 4 3\nf 5 6 7\nf 5 7 8\nf 1 2 6\nf 1 6 5\nf 2 3 7\nf 2 7 6\n"
+         "f 3 4 8\nf 3 8 7\n";  // the -x side is missing
   expect_refused("print '" + obj.string() + "' --up z", dir.path / "out", "4 open edges");
 }
 
@@ -213,7 +217,10 @@ TEST(DirectPrint, MissingTextureWarnsAndPrintsTheFallbackColour) {
                         "f 3 4 8\nf 3 8 7\nf 4 1 5\nf 4 5 8\n";
   std::string log;
   const fs::path out = dir.path / "out";
-  ASSERT_EQ(testing::run_unscatter("print '" + obj.string() + "' --up z --out '" + out.string() + "' --quiet", &log), 0) << log;
+  ASSERT_EQ(testing::run_unscatter(
+                "print '" + obj.string() + "' --up z --out '" + out.string() + "' --quiet", &log),
+            0)
+      << log;
   EXPECT_NE(log.find("gone.png"), std::string::npos) << log;
   // The outer layers must carry the red Kd: magenta and yellow, hardly any cyan.
   const PrinterProfile profile = j750();
@@ -245,7 +252,9 @@ namespace {
 TEST(DirectPrint, SameBytesWithOneAndTwoThreadsAndDemoModelPrints) {
   testing::TempDir dir;
   std::string log;
-  ASSERT_EQ(testing::run_unscatter("demo-model --out '" + (dir.path / "model").string() + "'", &log), 0) << log;
+  ASSERT_EQ(
+      testing::run_unscatter("demo-model --out '" + (dir.path / "model").string() + "'", &log), 0)
+      << log;
   const std::string model = (dir.path / "model" / "demo.obj").string();
   for (int threads : {1, 2}) {
     const std::string out = (dir.path / ("t" + std::to_string(threads))).string();
@@ -260,7 +269,8 @@ TEST(DirectPrint, SameBytesWithOneAndTwoThreadsAndDemoModelPrints) {
   ASSERT_GE(a.size(), 30u);
   for (size_t i = 0; i < a.size(); ++i) {
     std::ifstream fa(a[i], std::ios::binary), fb(b[i], std::ios::binary);
-    const std::string sa((std::istreambuf_iterator<char>(fa)), {}), sb((std::istreambuf_iterator<char>(fb)), {});
+    const std::string sa((std::istreambuf_iterator<char>(fa)), {}),
+        sb((std::istreambuf_iterator<char>(fb)), {});
     ASSERT_EQ(sa, sb) << a[i].filename();
   }
 }

@@ -31,7 +31,8 @@ inline Scene make_icosphere(double radius, glm::dvec3 centre, int subdivisions) 
     };
     std::vector<glm::uvec3> next;
     for (const auto& tri : f) {
-      const unsigned a = midpoint(tri.x, tri.y), b = midpoint(tri.y, tri.z), c = midpoint(tri.z, tri.x);
+      const unsigned a = midpoint(tri.x, tri.y), b = midpoint(tri.y, tri.z),
+                     c = midpoint(tri.z, tri.x);
       next.push_back({tri.x, a, c});
       next.push_back({tri.y, b, a});
       next.push_back({tri.z, c, b});

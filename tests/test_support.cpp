@@ -2,15 +2,17 @@
 
 #include <gtest/gtest.h>
 
+#include <sys/wait.h>
 #include <array>
 #include <cstdio>
 #include <cstdlib>
 #include <random>
-#include <sys/wait.h>
 
 namespace unscatter::testing {
 
-std::filesystem::path source_dir() { return UNSCATTER_SOURCE_DIR; }
+std::filesystem::path source_dir() {
+  return UNSCATTER_SOURCE_DIR;
+}
 
 std::filesystem::path find_shared_data() {
   std::filesystem::path data = source_dir() / ".." / "shared" / "data";

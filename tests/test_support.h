@@ -1,7 +1,7 @@
 #pragma once
 // Helpers shared by the tests.
-#include <filesystem>
 #include <cstdlib>
+#include <filesystem>
 #include <string>
 
 #include <gtest/gtest.h>
@@ -31,12 +31,12 @@ int run_unscatter(const std::string& args, std::string* output = nullptr);
 
 /// Declares `var` as the shared data folder. When it is absent the test is skipped, or fails
 /// with a clear message when the environment variable CI is set.
-#define UNSCATTER_SHARED_DATA(var)                                                        \
-  const std::filesystem::path var = ::unscatter::testing::find_shared_data();             \
-  if (var.empty()) {                                                                       \
-    if (std::getenv("CI") != nullptr)                                                      \
-      FAIL() << "shared test data not found at ../shared/data beside the source tree "     \
-                "(CI is set, so this test cannot be skipped)";                             \
-    else                                                                                   \
-      GTEST_SKIP() << "shared test data not found at ../shared/data; skipping";            \
+#define UNSCATTER_SHARED_DATA(var)                                                     \
+  const std::filesystem::path var = ::unscatter::testing::find_shared_data();          \
+  if (var.empty()) {                                                                   \
+    if (std::getenv("CI") != nullptr)                                                  \
+      FAIL() << "shared test data not found at ../shared/data beside the source tree " \
+                "(CI is set, so this test cannot be skipped)";                         \
+    else                                                                               \
+      GTEST_SKIP() << "shared test data not found at ../shared/data; skipping";        \
   }

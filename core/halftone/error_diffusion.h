@@ -13,8 +13,9 @@ namespace unscatter {
 /// (clear coat, empty) that neither take nor pass on error; other values are regions (the
 /// direct mode's colour shell and its white core) between which no error flows, so that each
 /// keeps its own mean mixture. The Floyd-Steinberg weights of a pixel are renormalized over its
-/// neighbours of the same region so that no error is lost inside a region. For each masked pixel, `chosen` receives the mixing material (0..4 = C,M,Y,K,W).
-/// Rows alternate direction (serpentine) to avoid directional worms.
+/// neighbours of the same region so that no error is lost inside a region. For each masked pixel,
+/// `chosen` receives the mixing material (0..4 = C,M,Y,K,W). Rows alternate direction (serpentine)
+/// to avoid directional worms.
 void diffuse_errors(int width, int height, const std::vector<Cmykw>& desired,
                     const std::vector<uint8_t>& region, std::vector<uint8_t>& chosen);
 

@@ -38,8 +38,8 @@ PreparedJob prepare_job(Scene scene, const PrinterProfile& profile, const JobSet
   job.object_size_mm = place_in_printer_frame(scene, settings.placement, profile.clear_coat_mm);
   job.welded = weld_mesh(scene);
   if (job.welded.open_edges > 0) {
-    const std::string problem = scene.source_path + ": mesh is not closed: " +
-                                std::to_string(job.welded.open_edges) +
+    const std::string problem = scene.source_path +
+                                ": mesh is not closed: " + std::to_string(job.welded.open_edges) +
                                 " open edges after welding coincident vertices";
     if (!settings.allow_open) throw InputError(problem + " (use --allow-open to print anyway)");
     diagnostics.warn("warning: " + problem + "; printing anyway (--allow-open)");

@@ -27,8 +27,8 @@ const char* mode_name(PrintMode mode);
 struct JobSettings {
   PrintMode mode = PrintMode::Direct;
   PlacementOptions placement;
-  bool allow_open = false;     ///< print meshes that are not closed
-  uint64_t seed = 0;           ///< for the Monte Carlo stages
+  bool allow_open = false;       ///< print meshes that are not closed
+  uint64_t seed = 0;             ///< for the Monte Carlo stages
   double direct_shell_mm = 0.1;  ///< colour shell depth of the direct mode
 };
 

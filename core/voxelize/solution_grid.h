@@ -15,19 +15,19 @@ enum class VoxelClass : uint8_t { Exterior, Surface, Interior };
 
 /// One surface sample: a surface voxel's closest point on the mesh.
 struct SurfaceSample {
-  glm::vec3 position{0.0f};  ///< closest point on the mesh [mm, printer frame]
+  glm::vec3 position{0.0f};            ///< closest point on the mesh [mm, printer frame]
   glm::vec3 normal{0.0f, 0.0f, 1.0f};  ///< interpolated outward unit normal there
-  glm::vec3 target{1.0f};    ///< target colour, linear RGB
-  openvdb::Coord voxel;      ///< the surface voxel it belongs to
-  uint32_t triangle = 0;     ///< closest triangle of the scene
+  glm::vec3 target{1.0f};              ///< target colour, linear RGB
+  openvdb::Coord voxel;                ///< the surface voxel it belongs to
+  uint32_t triangle = 0;               ///< closest triangle of the scene
 };
 
 /// The voxelized object. Voxel (i, j, k) has its centre at (i, j, k) * voxel_mm.
 struct SolutionGrid {
   double voxel_mm = 0.0;
-  double exterior_band_mm = 0.0;  ///< distances are exact up to this far outside
-  double interior_band_mm = 0.0;  ///< ... and this deep inside; beyond, only the sign is known
-  openvdb::FloatGrid::Ptr sdf;    ///< signed distance [mm], negative inside
+  double exterior_band_mm = 0.0;       ///< distances are exact up to this far outside
+  double interior_band_mm = 0.0;       ///< ... and this deep inside; beyond, only the sign is known
+  openvdb::FloatGrid::Ptr sdf;         ///< signed distance [mm], negative inside
   std::vector<SurfaceSample> samples;  ///< sorted by voxel (z, then y, then x)
   openvdb::Int32Grid::Ptr nearest_sample;  ///< index into samples; -1 where not computed
   openvdb::Vec3SGrid::Ptr solution;        ///< solution colour; background white (1,1,1)

@@ -31,7 +31,9 @@ VoxelClass SolutionGrid::classify(const openvdb::Coord& voxel) const {
   return classify_distance(sdf->tree().getValue(voxel), voxel_mm);
 }
 
-openvdb::CoordBBox SolutionGrid::band_bounds() const { return sdf->evalActiveVoxelBoundingBox(); }
+openvdb::CoordBBox SolutionGrid::band_bounds() const {
+  return sdf->evalActiveVoxelBoundingBox();
+}
 
 glm::dvec3 closest_point_barycentric(const glm::dvec3& p, const glm::dvec3& a, const glm::dvec3& b,
                                      const glm::dvec3& c) {
@@ -84,9 +86,10 @@ SolutionGrid voxelize(const Scene& scene, const WeldedMesh& welded, const Voxeli
   }
   std::vector<openvdb::Vec3I> triangles(welded.triangles.size());
   for (size_t i = 0; i < triangles.size(); ++i)
-    triangles[i] = openvdb::Vec3I(welded.triangles[i].x, welded.triangles[i].y, welded.triangles[i].z);
+    triangles[i] =
+        openvdb::Vec3I(welded.triangles[i].x, welded.triangles[i].y, welded.triangles[i].z);
   openvdb::tools::QuadAndTriangleDataAdapter<openvdb::Vec3s, openvdb::Vec3I> mesh(points,
-                                                                                triangles);
+                                                                                  triangles);
   auto transform = openvdb::math::Transform::createLinearTransform(h);
   openvdb::Int32Grid closest_triangle;
   VdbInterrupter vdb_interrupter(interrupter);

@@ -96,7 +96,8 @@ TEST_F(SphereVoxelization, NearestSamplesAreNearest) {
     if (*it < 0 || (it.getCoord().z() % 7) != 0) continue;
     const glm::dvec3 p = voxel_centre(it.getCoord());
     double best = 1e30;
-    for (const auto& s : grid.samples) best = std::min(best, glm::length(glm::dvec3(s.position) - p));
+    for (const auto& s : grid.samples)
+      best = std::min(best, glm::length(glm::dvec3(s.position) - p));
     const double got = glm::length(glm::dvec3(grid.samples[size_t(*it)].position) - p);
     ASSERT_LE(got, best + 0.25 * kVoxel) << it.getCoord();
     if (++checked > 3000) break;

@@ -1,0 +1,166 @@
+/* unscatter print-driver ABI.
+ *
+ * A driver is a shared library that exports one function, unscatter_driver_entry(), returning
+ * a versioned table of plain C functions. Hosts (the `unscatter` command line, a slicer, a
+ * print server) find drivers in plug-in folders, check the version and use only this table.
+ * Nothing but plain C types crosses the boundary; no C++ exception ever does: every fallible
+ * call returns a status code and, where asked, a one-line message the host frees with
+ * free_string().
+ *
+ * Compiles as C99 and as C++.
+ */
+#ifndef UNSCATTER_DRIVER_ABI_H
+#define UNSCATTER_DRIVER_ABI_H
+
+#include <stddef.h>
+#include <stdint.h>
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+/* Bumped whenever the table or a struct below changes incompatibly. */
+#define UNSCATTER_DRIVER_ABI_VERSION 1u
+
+/* The name of the exported entry point, for dlsym(). */
+#define UNSCATTER_DRIVER_ENTRY_SYMBOL "unscatter_driver_entry"
+
+#if defined(_WIN32)
+#define UNSCATTER_DRIVER_EXPORT __declspec(dllexport)
+#else
+#define UNSCATTER_DRIVER_EXPORT __attribute__((visibility("default")))
+#endif
+
+/* Status codes. */
+typedef enum unscatter_status {
+  UNSCATTER_OK = 0,
+  UNSCATTER_ERROR_INPUT = 1,     /* the model cannot be read or printed */
+  UNSCATTER_ERROR_PROFILE = 2,   /* the printer profile does not validate */
+  UNSCATTER_ERROR_OUTPUT = 3,    /* the output cannot be written */
+  UNSCATTER_ERROR_CANCELLED = 4, /* the cancel flag was raised */
+  UNSCATTER_ERROR_ARGUMENT = 5,  /* a null pointer, an unknown format, a call out of order */
+  UNSCATTER_ERROR_INTERNAL = 6   /* a bug: please report the message */
+} unscatter_status;
+
+/* Capability bits returned by capabilities(). */
+#define UNSCATTER_CAP_DIRECT 0x1u      /* direct mode (texture in a thin shell) */
+#define UNSCATTER_CAP_COMPENSATE 0x2u  /* scattering compensation */
+#define UNSCATTER_CAP_MESH_FILE 0x4u   /* jobs from .glb/.gltf/.obj files */
+#define UNSCATTER_CAP_MESH_MEMORY 0x8u /* jobs from in-memory triangles */
+#define UNSCATTER_CAP_CANCEL 0x10u     /* run/export honour the cancel flag */
+
+/* Progress of a long call: the stage's name and percent done (-1 when unknown). */
+typedef void (*unscatter_progress_fn)(void* user, const char* stage, int percent);
+/* A warning (one line) about recoverable input problems. */
+typedef void (*unscatter_message_fn)(void* user, const char* message);
+
+/* Up axis of the model. */
+typedef enum unscatter_up_axis {
+  UNSCATTER_UP_Y = 0,
+  UNSCATTER_UP_Z = 1,
+  UNSCATTER_UP_X = 2
+} unscatter_up_axis;
+
+/* How a job is set up. Zero-initialise, set struct_size = sizeof(unscatter_job_settings), then
+ * fill what you need: zero values mean the defaults. */
+typedef struct unscatter_job_settings {
+  uint32_t struct_size;
+  const char* profile;             /* profile name or JSON path (required) */
+  const char* mode;                /* "direct" (default when NULL) */
+  double unit_mm;                  /* mm per model unit; 0: the format's own (glTF m), else mm */
+  double scale[3];                 /* per model axis; all 0: 1, 1, 1 */
+  double size_mm;                  /* > 0: scale uniformly so the longest side has this length */
+  unscatter_up_axis up;            /* default UNSCATTER_UP_Y */
+  uint64_t seed;                   /* Monte Carlo seed */
+  int32_t threads;                 /* 0: all cores */
+  int32_t allow_open;              /* non-zero: print meshes that are not closed */
+  const char* command_line;        /* recorded in the manifest; may be NULL */
+  unscatter_message_fn on_message; /* warnings; may be NULL */
+  void* message_user;
+} unscatter_job_settings;
+
+/* An image for in-memory meshes: 8-bit sRGB, row 0 at the top, 3 or 4 channels (alpha is
+ * ignored). */
+typedef struct unscatter_image {
+  int32_t width;
+  int32_t height;
+  int32_t channels;
+  const uint8_t* pixels;
+} unscatter_image;
+
+/* Triangles in memory. Texture coordinates follow glTF (origin at the image's top left). */
+typedef struct unscatter_mesh {
+  uint32_t struct_size;
+  const char* name; /* names the outputs (like a file stem) */
+  size_t vertex_count;
+  const float* positions; /* 3 per vertex, in model units */
+  const float* uvs;       /* 2 per vertex, or NULL */
+  const float* colors;    /* 3 per vertex, linear RGB, or NULL */
+  size_t triangle_count;
+  const uint32_t* indices;       /* 3 per triangle, counter-clockwise seen from outside */
+  const int32_t* triangle_image; /* image index per triangle (-1: none), or NULL: image 0 */
+  size_t image_count;
+  const unscatter_image* images;
+} unscatter_mesh;
+
+/* An opaque job owned by the driver. */
+typedef struct unscatter_job unscatter_job;
+
+/* The table a driver returns. Functions returning char* give strings the host frees with
+ * free_string(); error/message out-parameters may be NULL when the host does not want them. */
+typedef struct unscatter_driver_v1 {
+  uint32_t abi_version; /* UNSCATTER_DRIVER_ABI_VERSION the driver was built with */
+  uint32_t struct_size; /* sizeof(unscatter_driver_v1) of the driver */
+
+  const char* (*name)(void);    /* e.g. "j750"; static string */
+  const char* (*version)(void); /* e.g. "0.1.0"; static string */
+  const char* (*description)(void);
+  uint32_t (*capabilities)(void);
+
+  /* Output formats: count, then id / extension / description of each (static strings). */
+  size_t (*format_count)(void);
+  unscatter_status (*format_info)(size_t index, const char** id, const char** extension,
+                                  const char** description);
+
+  /* Profiles: a JSON array of {"id", "name", "path", "printable"} found in the driver's folders. */
+  unscatter_status (*list_profiles)(char** json, char** error);
+  /* Loads a profile by name or path and returns it, resolved, as JSON. */
+  unscatter_status (*load_profile)(const char* name_or_path, char** json, char** error);
+  /* Validates a profile file for printing. */
+  unscatter_status (*validate_profile)(const char* path, char** error);
+
+  /* Jobs: create from a file or from memory (reads and keeps the model), run (the stages up to
+   * the solution), export (halftone and write the job folder in a format), then free. */
+  unscatter_status (*job_create_from_file)(const unscatter_job_settings* settings,
+                                           const char* model_path, unscatter_job** job,
+                                           char** error);
+  unscatter_status (*job_create_from_mesh)(const unscatter_job_settings* settings,
+                                           const unscatter_mesh* mesh, unscatter_job** job,
+                                           char** error);
+  /* `cancel` may be NULL; when it points to a non-zero value the call stops soon, cleans up and
+   * returns UNSCATTER_ERROR_CANCELLED. The stage that was running is named in *error. */
+  unscatter_status (*job_run)(unscatter_job* job, unscatter_progress_fn progress, void* user,
+                              const volatile int* cancel, char** error);
+  unscatter_status (*job_export)(unscatter_job* job, const char* format_id, const char* out_dir,
+                                 int force, unscatter_progress_fn progress, void* user,
+                                 const volatile int* cancel, char** error);
+  /* The manifest (job.json) of the last export, and the job's report, as JSON. */
+  unscatter_status (*job_manifest)(const unscatter_job* job, char** json, char** error);
+  unscatter_status (*job_report)(const unscatter_job* job, char** json, char** error);
+  void (*job_free)(unscatter_job* job);
+
+  void (*free_string)(char* text);
+} unscatter_driver_v1;
+
+/* The entry point. Returns the driver's table (NULL only if the driver cannot run at all); the
+ * host must check the table's abi_version against its own UNSCATTER_DRIVER_ABI_VERSION before
+ * using anything else in it. */
+typedef const unscatter_driver_v1* (*unscatter_driver_entry_fn)(uint32_t host_abi_version);
+UNSCATTER_DRIVER_EXPORT const unscatter_driver_v1* unscatter_driver_entry(
+    uint32_t host_abi_version);
+
+#ifdef __cplusplus
+}
+#endif
+
+#endif /* UNSCATTER_DRIVER_ABI_H */

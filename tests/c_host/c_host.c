@@ -1,0 +1,182 @@
+/* A minimal print host in C99: loads a driver with dlopen through the public header only,
+ * lists its formats and profiles, exports a job in both formats, and cancels a second job
+ * midway. Exit status 0 when every step behaved; prints what failed otherwise.
+ *
+ * usage: c_host DRIVER.so PROFILE MODEL.obj OUT_FOLDER
+ */
+#define _POSIX_C_SOURCE 200809L
+#include <dlfcn.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+
+#include <unscatter/driver_abi.h>
+
+static int failures = 0;
+
+#define CHECK(cond, what)                            \
+  do {                                               \
+    if (!(cond)) {                                   \
+      fprintf(stderr, "c_host: FAILED: %s\n", what); \
+      ++failures;                                    \
+    }                                                \
+  } while (0)
+
+static int exists(const char* path) {
+  struct stat st;
+  return stat(path, &st) == 0;
+}
+
+/* Raises the cancel flag once the halftone stage is a fifth done. */
+struct cancel_state {
+  volatile int flag;
+  int saw_halftone;
+};
+
+static void cancel_midway(void* user, const char* stage, int percent) {
+  struct cancel_state* state = (struct cancel_state*)user;
+  if (strcmp(stage, "halftone") == 0) {
+    state->saw_halftone = 1;
+    if (percent >= 20) state->flag = 1;
+  }
+}
+
+static void print_message(void* user, const char* message) {
+  (void)user;
+  fprintf(stderr, "c_host: driver says: %s\n", message);
+}
+
+static unscatter_job* make_job(const unscatter_driver_v1* d, const char* profile,
+                               const char* model) {
+  unscatter_job_settings settings;
+  unscatter_job* job = NULL;
+  char* error = NULL;
+  memset(&settings, 0, sizeof settings);
+  settings.struct_size = sizeof settings;
+  settings.profile = profile;
+  settings.mode = "direct";
+  settings.up = UNSCATTER_UP_Z;
+  settings.size_mm = 8.0;
+  settings.on_message = print_message;
+  if (d->job_create_from_file(&settings, model, &job, &error) != UNSCATTER_OK) {
+    fprintf(stderr, "c_host: job_create_from_file: %s\n", error ? error : "?");
+    d->free_string(error);
+    return NULL;
+  }
+  if (d->job_run(job, NULL, NULL, NULL, &error) != UNSCATTER_OK) {
+    fprintf(stderr, "c_host: job_run: %s\n", error ? error : "?");
+    d->free_string(error);
+    d->job_free(job);
+    return NULL;
+  }
+  return job;
+}
+
+int main(int argc, char** argv) {
+  void* library;
+  unscatter_driver_entry_fn entry;
+  const unscatter_driver_v1* d;
+  unscatter_job* job;
+  char* text = NULL;
+  char* error = NULL;
+  char path[4096];
+  size_t i;
+  int found_gcvf = 0;
+  struct cancel_state cancel;
+  unscatter_status status;
+
+  if (argc != 5) {
+    fprintf(stderr, "usage: c_host DRIVER.so PROFILE MODEL OUT_FOLDER\n");
+    return 2;
+  }
+  library = dlopen(argv[1], RTLD_NOW | RTLD_LOCAL);
+  if (!library) {
+    fprintf(stderr, "c_host: dlopen: %s\n", dlerror());
+    return 1;
+  }
+  *(void**)(&entry) = dlsym(library, UNSCATTER_DRIVER_ENTRY_SYMBOL);
+  if (!entry) {
+    fprintf(stderr, "c_host: no entry point\n");
+    return 1;
+  }
+  d = entry(UNSCATTER_DRIVER_ABI_VERSION);
+  if (!d || d->abi_version != UNSCATTER_DRIVER_ABI_VERSION) {
+    fprintf(stderr, "c_host: driver ABI mismatch\n");
+    return 1;
+  }
+  printf("driver %s %s: %s\n", d->name(), d->version(), d->description());
+  CHECK(d->capabilities() & UNSCATTER_CAP_DIRECT, "capability: direct");
+
+  for (i = 0; i < d->format_count(); ++i) {
+    const char *id, *extension, *description;
+    CHECK(d->format_info(i, &id, &extension, &description) == UNSCATTER_OK, "format_info");
+    printf("format %s (.%s): %s\n", id, extension, description);
+    if (strcmp(id, "gcvf") == 0) found_gcvf = 1;
+  }
+  CHECK(found_gcvf, "gcvf among the formats");
+  CHECK(d->format_info(99, NULL, NULL, NULL) == UNSCATTER_ERROR_ARGUMENT,
+        "format_info out of range");
+
+  CHECK(d->list_profiles(&text, &error) == UNSCATTER_OK, "list_profiles");
+  if (text) printf("profiles %s\n", text);
+  CHECK(text && strstr(text, "\"j750\""), "j750 among the profiles");
+  d->free_string(text);
+  text = NULL;
+  CHECK(d->validate_profile("/nonexistent/profile.json", &error) == UNSCATTER_ERROR_PROFILE,
+        "validate_profile of a missing file fails");
+  d->free_string(error);
+  error = NULL;
+
+  /* Job 1: both formats. */
+  job = make_job(d, argv[2], argv[3]);
+  CHECK(job != NULL, "job 1 created and run");
+  if (job) {
+    snprintf(path, sizeof path, "%s/voxelprint", argv[4]);
+    status = d->job_export(job, "voxelprint", path, 0, NULL, NULL, NULL, &error);
+    CHECK(status == UNSCATTER_OK, "export voxelprint");
+    if (error) fprintf(stderr, "c_host: %s\n", error);
+    d->free_string(error);
+    error = NULL;
+    CHECK(d->job_manifest(job, &text, NULL) == UNSCATTER_OK && text && strstr(text, "slice_count"),
+          "manifest after export");
+    d->free_string(text);
+    text = NULL;
+    snprintf(path, sizeof path, "%s/gcvf", argv[4]);
+    status = d->job_export(job, "gcvf", path, 0, NULL, NULL, NULL, &error);
+    CHECK(status == UNSCATTER_OK, "export gcvf");
+    if (error) fprintf(stderr, "c_host: %s\n", error);
+    d->free_string(error);
+    error = NULL;
+    CHECK(d->job_export(job, "nonsense", path, 1, NULL, NULL, NULL, &error) ==
+              UNSCATTER_ERROR_ARGUMENT,
+          "unknown format refused");
+    d->free_string(error);
+    error = NULL;
+    d->job_free(job);
+  }
+
+  /* Job 2: cancelled midway through the halftone; nothing may remain on disk. */
+  job = make_job(d, argv[2], argv[3]);
+  CHECK(job != NULL, "job 2 created and run");
+  if (job) {
+    cancel.flag = 0;
+    cancel.saw_halftone = 0;
+    snprintf(path, sizeof path, "%s/cancelled", argv[4]);
+    status =
+        d->job_export(job, "voxelprint", path, 0, cancel_midway, &cancel, &cancel.flag, &error);
+    CHECK(cancel.saw_halftone, "progress reached the halftone stage");
+    CHECK(status == UNSCATTER_ERROR_CANCELLED, "export cancelled");
+    CHECK(error && strstr(error, "halftone"), "the cancellation names its stage");
+    if (error) printf("cancel message: %s\n", error);
+    d->free_string(error);
+    error = NULL;
+    CHECK(!exists(path), "no output folder after cancel");
+    snprintf(path, sizeof path, "%s/cancelled.partial", argv[4]);
+    CHECK(!exists(path), "no partial folder after cancel");
+    d->job_free(job);
+  }
+  dlclose(library);
+  printf("%d passed, %d failed\n", failures ? 0 : 1, failures ? 1 : 0);
+  return failures ? 1 : 0;
+}
