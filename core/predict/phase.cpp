@@ -10,8 +10,7 @@ namespace unscatter {
 
 HenyeyGreenstein::HenyeyGreenstein(double g) : g_(g) {
   if (!(g > -1.0 && g < 1.0))
-    throw Error("Henyey-Greenstein anisotropy g = " + std::to_string(g) +
-                " is outside (-1, 1)");
+    throw Error("Henyey-Greenstein anisotropy g = " + std::to_string(g) + " is outside (-1, 1)");
   isotropic_ = std::abs(g) < kIsotropicG;
   one_plus_g2_ = 1.0 + g * g;
   one_minus_g2_ = 1.0 - g * g;

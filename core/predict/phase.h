@@ -67,8 +67,8 @@ inline glm::dvec3 rotate_direction(const glm::dvec3& w, double cos_theta, double
 
 /// The direction after a scattering event: `w` rotated by a Henyey-Greenstein angle (u1) at a
 /// uniform azimuth (u2).
-inline glm::dvec3 scatter_direction(const HenyeyGreenstein& phase, const glm::dvec3& w,
-                                    double u1, double u2) {
+inline glm::dvec3 scatter_direction(const HenyeyGreenstein& phase, const glm::dvec3& w, double u1,
+                                    double u2) {
   return rotate_direction(w, phase.sample_cos(u1), u2);
 }
 

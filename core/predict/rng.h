@@ -66,17 +66,13 @@ class PathRng {
   }
 
   /// Uniform in the open interval (0, 1), 53 bits: safe for log(u) and 1 / u.
-  constexpr double uniform_open() {
-    return (double(next_u64() >> 11) + 0.5) * 0x1.0p-53;
-  }
+  constexpr double uniform_open() { return (double(next_u64() >> 11) + 0.5) * 0x1.0p-53; }
 
   /// Uniform in [0, 1), 53 bits.
   constexpr double uniform() { return double(next_u64() >> 11) * 0x1.0p-53; }
 
  private:
-  static constexpr std::uint64_t rotl(std::uint64_t x, int k) {
-    return (x << k) | (x >> (64 - k));
-  }
+  static constexpr std::uint64_t rotl(std::uint64_t x, int k) { return (x << k) | (x >> (64 - k)); }
   std::uint64_t s_[4]{};
 };
 

@@ -23,36 +23,41 @@ inline void cos_sin_2pi(double u, double& cos_out, double& sin_out) {
   const double x2 = x * x;
   // sin x = x (1 - x^2/3! + x^4/5! - ... - x^14/15!), cos x = 1 - x^2/2! + ... + x^16/16!.
   const double s =
-      x * (1.0 +
-           x2 * (-1.0 / 6 +
-                 x2 * (1.0 / 120 +
-                       x2 * (-1.0 / 5040 +
-                             x2 * (1.0 / 362880 +
-                                   x2 * (-1.0 / 39916800 +
-                                         x2 * (1.0 / 6227020800 +
-                                               x2 * (-1.0 / 1307674368000))))))));
+      x * (1.0 + x2 * (-1.0 / 6 +
+                       x2 * (1.0 / 120 + x2 * (-1.0 / 5040 +
+                                               x2 * (1.0 / 362880 +
+                                                     x2 * (-1.0 / 39916800 +
+                                                           x2 * (1.0 / 6227020800 +
+                                                                 x2 * (-1.0 / 1307674368000))))))));
   const double c =
       1.0 +
       x2 * (-0.5 +
             x2 * (1.0 / 24 +
                   x2 * (-1.0 / 720 +
                         x2 * (1.0 / 40320 +
-                              x2 * (-1.0 / 3628800 +
-                                    x2 * (1.0 / 479001600 +
-                                          x2 * (-1.0 / 87178291200 +
-                                                x2 * (1.0 / 20922789888000))))))));
+                              x2 * (-1.0 / 3628800 + x2 * (1.0 / 479001600 +
+                                                           x2 * (-1.0 / 87178291200 +
+                                                                 x2 * (1.0 / 20922789888000))))))));
   switch (int(q) & 3) {
-    case 0: cos_out = c, sin_out = s; break;
-    case 1: cos_out = -s, sin_out = c; break;
-    case 2: cos_out = -c, sin_out = -s; break;
-    default: cos_out = s, sin_out = -c; break;
+    case 0:
+      cos_out = c, sin_out = s;
+      break;
+    case 1:
+      cos_out = -s, sin_out = c;
+      break;
+    case 2:
+      cos_out = -c, sin_out = -s;
+      break;
+    default:
+      cos_out = s, sin_out = -c;
+      break;
   }
 }
 
 /// Tables of the ziggurat method (Marsaglia & Tsang 2000) for the unit exponential
 /// distribution: 256 strips of equal area, strip 0 the base with the tail beyond r.
 struct ExponentialZiggurat {
-  static constexpr double r = 7.697117470131487;   // right edge of the base strip
+  static constexpr double r = 7.697117470131487;     // right edge of the base strip
   static constexpr double v = 3.949659822581572e-3;  // area of every strip
   std::array<std::uint64_t, 256> k{};  // j < k[i]: the point lies under the curve for sure
   std::array<double, 256> w{};         // x = j * w[i] for a 53-bit integer j

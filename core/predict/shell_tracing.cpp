@@ -6,11 +6,11 @@
 #include <memory>
 #include <mutex>
 
-#include <glm/geometric.hpp>
-#include <glm/vec3.hpp>
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 #include <tbb/task_arena.h>
+#include <glm/geometric.hpp>
+#include <glm/vec3.hpp>
 
 #include "core/predict/phase.h"
 #include "core/predict/rng.h"

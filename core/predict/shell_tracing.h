@@ -24,9 +24,9 @@ namespace unscatter {
 
 /// One precomputed crossing of a sphere.
 struct ShellExit {
-  float cos_exit;      ///< initial direction . radial direction of the crossing point
-  float exit_radial;   ///< direction at the crossing, component along the radial direction
-  float exit_tangent;  ///< ... along t, the initial direction's part orthogonal to the radial
+  float cos_exit;            ///< initial direction . radial direction of the crossing point
+  float exit_radial;         ///< direction at the crossing, component along the radial direction
+  float exit_tangent;        ///< ... along t, the initial direction's part orthogonal to the radial
   float exit_binormal;       ///< ... along radial x t
   std::uint32_t collisions;  ///< real collisions inside the sphere
 };

@@ -31,8 +31,7 @@ struct BlockSums {
 };
 
 double value_for(const std::vector<double>& values, int channel, const char* what, size_t layer) {
-  if (values.empty())
-    throw Error("slab layer " + std::to_string(layer + 1) + " has no " + what);
+  if (values.empty()) throw Error("slab layer " + std::to_string(layer + 1) + " has no " + what);
   return values.size() == 1 ? values[0] : values[size_t(channel)];
 }
 
@@ -45,9 +44,8 @@ std::pair<double, double> mean_stderr(double sum, double sum2, double n) {
 
 // Walks the paths [begin, end) of one channel.
 template <class Medium>
-BlockSums run_block(const Medium& medium, const SlabBoundary& boundary,
-                    const WalkSettings& walk, std::uint64_t seed, int channel,
-                    std::uint64_t begin, std::uint64_t end) {
+BlockSums run_block(const Medium& medium, const SlabBoundary& boundary, const WalkSettings& walk,
+                    std::uint64_t seed, int channel, std::uint64_t begin, std::uint64_t end) {
   BlockSums sums;
   const glm::dvec3 start{0.0, 0.0, 0.0};
   const glm::dvec3 normal{0.0, 0.0, 1.0};
@@ -74,8 +72,7 @@ BlockSums run_block(const Medium& medium, const SlabBoundary& boundary,
 int SlabSpec::channels() const {
   if (layers.empty()) throw Error("a slab needs at least one layer");
   if (!(index_of_refraction > 0.0) || !std::isfinite(index_of_refraction))
-    throw Error("slab index of refraction " + std::to_string(index_of_refraction) +
-                " must be > 0");
+    throw Error("slab index of refraction " + std::to_string(index_of_refraction) + " must be > 0");
   if (!(coat_top_mm >= 0.0) || !(coat_bottom_mm >= 0.0) || !std::isfinite(coat_top_mm) ||
       !std::isfinite(coat_bottom_mm))
     throw Error("slab clear coat thickness must be finite and >= 0 mm");
@@ -88,9 +85,9 @@ int SlabSpec::channels() const {
   for (size_t i = 0; i < layers.size(); ++i) {
     const SlabLayer& layer = layers[i];
     const std::string name = "slab layer " + std::to_string(i + 1);
-    for (const auto& [list, what] : {std::pair{&layer.albedo, "albedo"},
-                                     std::pair{&layer.sigma_t, "sigma_t"},
-                                     std::pair{&layer.g, "g"}}) {
+    for (const auto& [list, what] :
+         {std::pair{&layer.albedo, "albedo"}, std::pair{&layer.sigma_t, "sigma_t"},
+          std::pair{&layer.g, "g"}}) {
       if (list->empty()) throw Error(name + " has no " + what);
       if (list->size() != 1 && list->size() != channels)
         throw Error(name + " gives " + std::to_string(list->size()) + " values of " + what +
@@ -198,8 +195,7 @@ SlabResult predict_slab(const SlabSpec& spec, const SlabOptions& options,
   // interrupter is only ever called from this thread). The wave size only affects scheduling.
   std::optional<tbb::task_arena> arena;
   if (options.threads > 0) arena.emplace(options.threads);
-  const int concurrency =
-      arena ? options.threads : tbb::this_task_arena::max_concurrency();
+  const int concurrency = arena ? options.threads : tbb::this_task_arena::max_concurrency();
   const std::uint64_t wave = std::uint64_t(std::max(8, 4 * concurrency));
   interrupter.start("slab");
   for (std::uint64_t first = 0; first < blocks; first += wave) {
@@ -248,7 +244,8 @@ SlabResult predict_slab(const SlabSpec& spec, const SlabOptions& options,
     result.transmittance.push_back(bottom);
     result.transmittance_stderr.push_back(bottom_se);
   }
-  result.reflectance = spec.light == SlabLight::All ? result.reflectance_all : result.reflectance_top;
+  result.reflectance =
+      spec.light == SlabLight::All ? result.reflectance_all : result.reflectance_top;
   result.reflectance_stderr =
       spec.light == SlabLight::All ? result.reflectance_all_stderr : result.reflectance_top_stderr;
   result.seconds =

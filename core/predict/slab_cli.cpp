@@ -90,8 +90,7 @@ SlabSpec slab_spec_from_args(const SlabCommandArgs& args) {
     if (args.albedo.empty() || args.sigma_t.empty() || !args.thickness_mm)
       throw Error("a homogeneous slab needs all of --albedo, --sigma-t and --thickness-mm");
     spec.layers.push_back({parse_channel_values(args.albedo, "--albedo"),
-                           parse_channel_values(args.sigma_t, "--sigma-t"), g,
-                           *args.thickness_mm});
+                           parse_channel_values(args.sigma_t, "--sigma-t"), g, *args.thickness_mm});
   } else {
     for (const std::string& text : args.layers) spec.layers.push_back(parse_slab_layer(text, g));
   }
@@ -107,6 +106,7 @@ SlabOptions slab_options_from_args(const SlabCommandArgs& args) {
   options.spp = args.spp;
   options.seed = args.seed;
   options.threads = args.threads;
+  options.shell_tracing = args.shell_tracing;
   return options;
 }
 
@@ -121,6 +121,7 @@ nlohmann::json slab_result_json(const SlabResult& result, const SlabSpec& spec) 
   j["light"] = spec.light == SlabLight::All ? "all" : "top";
   j["real_collisions"] = result.counters.real_collisions;
   j["null_collisions"] = result.counters.null_collisions;
+  j["shell_steps"] = result.counters.shell_steps;
   return j;
 }
 
@@ -128,16 +129,16 @@ std::string slab_result_text(const SlabResult& result, const SlabSpec& spec) {
   std::ostringstream text;
   const double mcoll = double(result.counters.collisions()) * 1e-6;
   text << "slab: " << spec.layers.size() << " layer(s), " << spec.thickness_mm() << " mm, n "
-       << spec.index_of_refraction << ", light "
-       << (spec.light == SlabLight::All ? "all" : "top") << ", " << result.spp
-       << " paths per channel\n"
+       << spec.index_of_refraction << ", light " << (spec.light == SlabLight::All ? "all" : "top")
+       << ", " << result.spp << " paths per channel\n"
        << "reflectance         " << format_values(result.reflectance, 5) << "\n"
        << "  standard error    " << format_values(result.reflectance_stderr, 5) << "\n"
        << "transmittance       " << format_values(result.transmittance, 5) << "\n"
        << "  standard error    " << format_values(result.transmittance_stderr, 5) << "\n"
        << "time " << result.seconds << " s, " << mcoll << " M collisions ("
        << double(result.counters.null_collisions) * 1e-6 << " M null), "
-       << (result.seconds > 0.0 ? mcoll / result.seconds : 0.0) << " M collisions/s\n";
+       << (result.seconds > 0.0 ? mcoll / result.seconds : 0.0) << " M collisions/s, "
+       << double(result.counters.shell_steps) * 1e-6 << " M big steps\n";
   if (result.counters.truncated > 0)
     text << "warning: " << result.counters.truncated
          << " paths stopped at the collision cap (biased low)\n";

@@ -37,6 +37,8 @@ struct SlabCommandArgs {
   std::uint64_t seed = 0;              ///< --seed
   double coat_mm = 0.0;                ///< --coat-mm: clear coat on both faces
   int threads = 0;                     ///< --threads (0: all cores)
+  bool shell_tracing = true;           ///< big steps through deep white (not an issue option;
+                                       ///< a host may offer --no-shell-tracing for checks)
   bool json = false;                   ///< --json
 };
 

@@ -13,6 +13,7 @@
 #include <tbb/global_control.h>
 
 #include "core/common/error.h"
+#include "core/predict/shell_tracing.h"
 #include "core/predict/slab_cli.h"
 #include "tests/test_support.h"
 
@@ -185,10 +186,12 @@ TEST(SlabEnergy, AlbedoOneReturnsTheFresnelTransmittanceAtAnyThickness) {
 TEST(SlabEnergy, AlbedoOneLayersCoatsAndNullCollisions) {
   // Layers of different sigma_t (so delta tracking makes null collisions in the thinner ones)
   // and non-absorbing clear coats on both faces: still nothing is lost.
+  // One g for all layers: shell tables are built per g (seconds each), and big steps are what
+  // this test is about too (the 24 / mm layer is 12 mean free paths thick).
   SlabSpec spec;
-  spec.layers.push_back({{1.0}, {2.0}, {0.9}, 0.3});
-  spec.layers.push_back({{1.0}, {24.0}, {-0.3}, 0.5});
-  spec.layers.push_back({{1.0}, {0.5}, {0.0}, 2.0});
+  spec.layers.push_back({{1.0}, {2.0}, {0.4}, 0.3});
+  spec.layers.push_back({{1.0}, {24.0}, {0.4}, 0.5});
+  spec.layers.push_back({{1.0}, {0.5}, {0.4}, 2.0});
   spec.coat_top_mm = spec.coat_bottom_mm = 0.12;
   spec.coat_sigma_a = 0.0;
   SlabOptions options;
@@ -197,6 +200,7 @@ TEST(SlabEnergy, AlbedoOneLayersCoatsAndNullCollisions) {
   EXPECT_NEAR(r.reflectance[0], 0.96, 1e-9);
   EXPECT_NEAR(r.reflectance_top[0] + r.transmittance[0], 0.96, 1e-9);
   EXPECT_GT(r.counters.null_collisions, r.counters.real_collisions / 10);
+  EXPECT_GT(r.counters.shell_steps, 0u);
 }
 
 TEST(SlabEnergy, ClearSlabRunsStraightAndMatchesTheClosedForm) {
@@ -242,6 +246,73 @@ TEST(SlabEnergy, ClearCoatWithoutAbsorptionChangesNothing) {
 }
 
 // ---------------------------------------------------------------------------------------------
+// Big steps (shell tracing)
+
+TEST(SlabShellTracing, SameMeanAsThePlainWalk) {
+  // The adding-doubling rows above run with big steps (the default); here the two walks meet
+  // head to head on a thick white slab (and an albedo-1 slab's transmittance, which depends on
+  // where the steps put the paths), with independent seeds, within 4 combined standard errors.
+  struct Case {
+    double albedo, sigma_t, thickness_mm;
+  };
+  for (const Case& k : {Case{0.99947, 24.0, 10.0}, Case{1.0, 6.0, 5.0}, Case{0.999, 9.0, 1.0}}) {
+    SlabSpec spec = homogeneous_slab({k.albedo}, {k.sigma_t}, k.thickness_mm, {0.4});
+    SlabOptions options;
+    options.spp = 65536;
+    options.shell_tracing = false;
+    const SlabResult plain = predict_slab(spec, options);
+    options.shell_tracing = true;
+    options.seed = 1;
+    const SlabResult shells = predict_slab(spec, options);
+    SCOPED_TRACE("albedo " + std::to_string(k.albedo) + ", sigma_t " + std::to_string(k.sigma_t));
+    EXPECT_EQ(plain.counters.shell_steps, 0u);
+    EXPECT_GT(shells.counters.shell_steps, 0u);
+    EXPECT_LT(shells.counters.collisions(), plain.counters.collisions());
+    EXPECT_NEAR(
+        plain.reflectance_top[0], shells.reflectance_top[0],
+        4.0 * std::hypot(plain.reflectance_top_stderr[0], shells.reflectance_top_stderr[0]));
+    EXPECT_NEAR(plain.transmittance[0], shells.transmittance[0],
+                4.0 * std::hypot(plain.transmittance_stderr[0], shells.transmittance_stderr[0]));
+    if (k.albedo == 1.0) {
+      EXPECT_NEAR(shells.reflectance_all[0], 0.96, 1e-9);
+    }
+  }
+}
+
+TEST(SlabShellTracing, TablesAreSane) {
+  const ShellTables& tables = ShellTables::for_g(0.4);
+  EXPECT_EQ(&tables, &ShellTables::for_g(0.4));  // cached
+  EXPECT_EQ(tables.pick(3.9), -1);
+  EXPECT_EQ(tables.pick(4.0), 0);
+  EXPECT_EQ(tables.pick(5.0), 0);
+  EXPECT_EQ(tables.pick(1e9), kShellRadii - 1);
+  for (int k = 0; k < kShellRadii; ++k) {
+    EXPECT_LE(tables.radius(k), tables.radius(std::min(k + 1, kShellRadii - 1)));
+    double mean_cos_exit = 0.0;
+    for (std::uint32_t i = 0; i < kShellEntries; ++i) {
+      const ShellExit& e = tables.entry(k, i);
+      const double length2 = double(e.exit_radial) * e.exit_radial +
+                             double(e.exit_tangent) * e.exit_tangent +
+                             double(e.exit_binormal) * e.exit_binormal;
+      ASSERT_NEAR(length2, 1.0, 1e-5);
+      ASSERT_GE(e.exit_radial, 0.0f);  // leaving the sphere
+      ASSERT_LE(std::abs(e.cos_exit), 1.0f);
+      mean_cos_exit += e.cos_exit;
+    }
+    mean_cos_exit /= kShellEntries;
+    // Diffusion: a walk from the centre needs about R^2 (1 - g) / 2 collisions to leave a
+    // sphere of optical radius R (0.3 R^2 at g = 0.4); the walks are short enough at R = 4 for
+    // the exact count to sit ~40% above that, so a factor-2 band.
+    const double r = tables.radius(k);
+    EXPECT_GT(tables.mean_collisions(k), 0.15 * r * r) << r;
+    EXPECT_LT(tables.mean_collisions(k), 0.6 * r * r) << r;
+    // Forward scattering (g > 0) leaves a memory of the start direction that fades with R.
+    EXPECT_GT(mean_cos_exit, 0.0) << r;
+    EXPECT_LT(mean_cos_exit, 0.5) << r;
+  }
+}
+
+// ---------------------------------------------------------------------------------------------
 // Determinism and convergence
 
 SlabSpec mixed_spec() {
@@ -282,6 +353,7 @@ TEST(SlabDeterminism, SameBytesForOneAndTwoThreads) {
     two = predict_slab(spec, options);
   }
   expect_same_bytes(one, two);
+  EXPECT_GT(one.counters.shell_steps, 0u);  // big steps are part of what must be reproducible
   // The explicit thread option too.
   options.threads = 1;
   const SlabResult arena_one = predict_slab(spec, options);

@@ -21,7 +21,7 @@ ScatteringCoefficients ScatteringCoefficients::make(double sigma_t, double albed
 }
 
 ScatteringCoefficients ScatteringCoefficients::make_with_shells(double sigma_t, double albedo,
-                                                               double g) {
+                                                                double g) {
   ScatteringCoefficients c = make(sigma_t, albedo, g);
   // A material without scattering has nothing to step through.
   if (albedo > 0.0 && sigma_t > 0.0) {

@@ -90,8 +90,8 @@ concept BoundaryWithClearance = TransportBoundary<B> && requires(const B& b, con
 /// radius of a ball around p inside which coefficients() is the same as at p. With a boundary
 /// that has clearance(), the walk can take big steps (shell tracing) through such balls.
 template <class M>
-concept MediumWithHomogeneousRadius = TransportMedium<M> && requires(const M& m,
-                                                                       const glm::dvec3& p) {
+concept MediumWithHomogeneousRadius = TransportMedium<M> &&
+    requires(const M& m, const glm::dvec3& p) {
   { m.homogeneous_radius(p) } -> std::convertible_to<double>;
 };
 
@@ -132,8 +132,8 @@ struct WalkSettings {
 
 /// How a path ended.
 struct PathExit {
-  double weight = 0.0;  ///< contribution: the weight it left with (0 when it ended inside)
-  int face = -1;        ///< BoundaryHit::face it left through; -1 when it ended inside
+  double weight = 0.0;        ///< contribution: the weight it left with (0 when it ended inside)
+  int face = -1;              ///< BoundaryHit::face it left through; -1 when it ended inside
   glm::dvec3 position{0.0};   ///< last position (on the boundary for an exit)
   glm::dvec3 direction{0.0};  ///< last direction inside (for an exit: towards the outside)
 };
@@ -145,8 +145,8 @@ struct PathExit {
 /// weight, which is "radiance 1 times the Fresnel transmittance" in expectation.
 template <TransportMedium Medium, TransportBoundary Boundary>
 PathExit trace_path(const Medium& medium, const Boundary& boundary, glm::dvec3 position,
-                    glm::dvec3 direction, double weight, const WalkSettings& settings,
-                    PathRng& rng, TransportCounters& counters) {
+                    glm::dvec3 direction, double weight, const WalkSettings& settings, PathRng& rng,
+                    TransportCounters& counters) {
   const double majorant = medium.majorant();
   // A vacuum (or perfectly clear medium) has no collision ever: flights are infinite.
   const bool vacuum = !(majorant > 0.0);
@@ -261,9 +261,9 @@ PathExit trace_path(const Medium& medium, const Boundary& boundary, glm::dvec3 p
           tangent = length > 1e-9 ? tangent / length : rotate_direction(e, 0.0, 0.0);  // poles
           const glm::dvec3 binormal = glm::cross(e, tangent);
           // The table holds floats; renormalise in double.
-          direction = glm::normalize(double(step.exit_radial) * e +
-                                     double(step.exit_tangent) * tangent +
-                                     double(step.exit_binormal) * binormal);
+          direction =
+              glm::normalize(double(step.exit_radial) * e + double(step.exit_tangent) * tangent +
+                             double(step.exit_binormal) * binormal);
           position += (here.shells->radius(k) / here.sigma_t) * e;
           if (step.collisions > 0) {
             weight *= std::exp(double(step.collisions) * here.log_albedo);
@@ -287,9 +287,8 @@ PathExit trace_path(const Medium& medium, const Boundary& boundary, glm::dvec3 p
 /// incidence, and walks. Its exit weight is this sample's contribution under light from all
 /// around; its face says which part of the boundary it left by.
 template <TransportMedium Medium, TransportBoundary Boundary>
-PathExit trace_sensor_path(const Medium& medium, const Boundary& boundary,
-                           const glm::dvec3& point, const glm::dvec3& normal,
-                           const WalkSettings& settings, PathRng& rng,
+PathExit trace_sensor_path(const Medium& medium, const Boundary& boundary, const glm::dvec3& point,
+                           const glm::dvec3& normal, const WalkSettings& settings, PathRng& rng,
                            TransportCounters& counters) {
   const double weight = fresnel_transmittance(1.0, settings.eta_inside);
   return trace_path(medium, boundary, point, -normal, weight, settings, rng, counters);

@@ -6,8 +6,9 @@
 //  - Throughput: paths/s and real / null collisions/s on a white slab (albedo 0.99947 and the
 //    calibrated ~0.9998, sigma_t 6 / 9 / 24 1/mm, g 0.4, n 1.5, 10 mm: 60 / 90 / 240 mean free
 //    paths, semi-infinite for these paths), 2 threads, with and without a 0.12 mm clear coat
-//    (whose null collisions show up), next to a plain walk written without care (std::mt19937,
-//    libm calls, a virtual medium) measured in the same run.
+//    (whose null collisions show up), with and without big steps (shell tracing), next to a
+//    plain walk written without care (std::mt19937, libm calls, a virtual medium) measured in
+//    the same run.
 //  - The adding-doubling table at 10x the paths of the test suite (standard error ~0.0003).
 #include <chrono>
 #include <cmath>
@@ -24,6 +25,7 @@
 #include <tbb/global_control.h>
 #include <tbb/parallel_reduce.h>
 
+#include "core/predict/shell_tracing.h"
 #include "core/predict/slab.h"
 #include "tests/test_support.h"
 
@@ -130,39 +132,61 @@ Throughput run_plain(double albedo, double sigma_t, double thickness, std::uint6
 TEST(TransportBench, DISABLED_WhiteSlabThroughput) {
   tbb::global_control threads(tbb::global_control::max_allowed_parallelism, 2);
   const std::uint64_t spp = 40000;
+  ShellTables::for_g(0.4);  // built once per process (timed separately below)
   std::printf("white slab, 10 mm, g 0.4, n 1.5, %llu paths per channel, 2 threads\n",
               static_cast<unsigned long long>(spp));
-  std::printf("%-8s %-6s %-5s %10s %9s %12s %12s %10s %10s\n", "albedo", "coat", "ch",
-              "paths/s", "coll/path", "real M/s", "null M/s", "plain M/s", "speed-up");
+  std::printf("%-8s %-5s %-3s %-6s %9s %9s %8s %9s %9s %10s %9s\n", "albedo", "coat", "ch",
+              "shells", "paths/s", "coll/path", "steps/p", "real M/s", "null M/s", "plain M/s",
+              "speed-up");
   for (double albedo : {0.99947, 0.9998}) {
     for (double coat : {0.0, 0.12}) {
       const double sigma_t[3] = {6.0, 9.0, 24.0};
       for (int c = 0; c < 3; ++c) {
         SlabSpec spec = homogeneous_slab({albedo}, {sigma_t[c]}, 10.0, {0.4});
         spec.coat_top_mm = spec.coat_bottom_mm = coat;
-        SlabOptions options;
-        options.spp = spp;
-        const SlabResult r = predict_slab(spec, options);
-        const double real = double(r.counters.real_collisions) / r.seconds * 1e-6;
-        const double null = double(r.counters.null_collisions) / r.seconds * 1e-6;
-        const double per_path = double(r.counters.collisions()) / double(r.counters.paths);
-        std::string plain = "-", ratio = "-";
-        if (coat == 0.0) {
-          // The plain walk on the same slab (no coat: it has no layers).
-          const Throughput p = run_plain(albedo, sigma_t[c], 10.0, spp / 4);
-          const double plain_rate = p.collisions / p.seconds * 1e-6;
+        double plain_paths_per_s = 0.0;
+        for (bool shells : {false, true}) {
+          SlabOptions options;
+          options.spp = spp;
+          options.shell_tracing = shells;
+          const SlabResult r = predict_slab(spec, options);
+          const double paths_per_s = double(r.counters.paths) / r.seconds;
+          const double real = double(r.counters.real_collisions) / r.seconds * 1e-6;
+          const double null = double(r.counters.null_collisions) / r.seconds * 1e-6;
+          const double per_path = double(r.counters.collisions()) / double(r.counters.paths);
+          const double steps = double(r.counters.shell_steps) / double(r.counters.paths);
+          std::string plain = "-", ratio = "-";
           char buffer[64];
-          std::snprintf(buffer, sizeof buffer, "%.2f", plain_rate);
-          plain = buffer;
-          std::snprintf(buffer, sizeof buffer, "%.2fx", (real + null) / plain_rate);
-          ratio = buffer;
+          if (!shells && coat == 0.0) {
+            // The careless walk on the same slab (no coat: it knows no layers).
+            const Throughput p = run_plain(albedo, sigma_t[c], 10.0, spp / 4);
+            const double plain_rate = p.collisions / p.seconds * 1e-6;
+            std::snprintf(buffer, sizeof buffer, "%.2f", plain_rate);
+            plain = buffer;
+            std::snprintf(buffer, sizeof buffer, "%.2fx", (real + null) / plain_rate);
+            ratio = buffer;
+          }
+          if (!shells) plain_paths_per_s = paths_per_s;
+          if (shells) {
+            // Paths per second against the same engine without big steps, back to back.
+            std::snprintf(buffer, sizeof buffer, "%.2fx", paths_per_s / plain_paths_per_s);
+            ratio = buffer;
+          }
+          std::printf("%-8g %-5g %-3s %-6s %9.0f %9.1f %8.1f %9.2f %9.2f %10s %9s  R %.4f\n",
+                      albedo, coat, c == 0 ? "R" : (c == 1 ? "G" : "B"), shells ? "on" : "off",
+                      paths_per_s, per_path, steps, real, null, plain.c_str(), ratio.c_str(),
+                      r.reflectance[0]);
         }
-        std::printf("%-8g %-6g %-5s %10.0f %9.1f %12.2f %12.2f %10s %10s\n", albedo, coat,
-                    c == 0 ? "R" : (c == 1 ? "G" : "B"), double(r.counters.paths) / r.seconds,
-                    per_path, real, null, plain.c_str(), ratio.c_str());
       }
     }
   }
+  std::printf(
+      "speed-up: shells off = collisions/s over the careless walk's; shells on = paths/s "
+      "over shells off\n");
+  const auto start = std::chrono::steady_clock::now();
+  const ShellTables tables(0.5);
+  std::printf("building one g's shell tables: %.2f s\n",
+              std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
 }
 
 TEST(TransportBench, DISABLED_AddingDoublingLong) {

@@ -176,6 +176,67 @@ int main(int argc, char** argv) {
     CHECK(!exists(path), "no partial folder after cancel");
     d->job_free(job);
   }
+  /* Job 3: in-memory triangles, UVs and a texture image (a 10 mm cube, red and blue halves). */
+  {
+    static const float corner[8][3] = {{0, 0, 0}, {10, 0, 0}, {10, 10, 0}, {0, 10, 0},
+                                       {0, 0, 10}, {10, 0, 10}, {10, 10, 10}, {0, 10, 10}};
+    static const uint32_t faces[12][3] = {{0, 2, 1}, {0, 3, 2}, {4, 5, 6}, {4, 6, 7},
+                                          {0, 1, 5}, {0, 5, 4}, {1, 2, 6}, {1, 6, 5},
+                                          {2, 3, 7}, {2, 7, 6}, {3, 0, 4}, {3, 4, 7}};
+    static const uint8_t texels[2 * 1 * 3] = {220, 20, 20, 20, 40, 220};
+    float positions[8 * 3], uvs[8 * 2];
+    unscatter_image image;
+    unscatter_mesh mesh;
+    unscatter_job_settings settings;
+    int v;
+    for (v = 0; v < 8; ++v) {
+      positions[3 * v] = corner[v][0];
+      positions[3 * v + 1] = corner[v][1];
+      positions[3 * v + 2] = corner[v][2];
+      uvs[2 * v] = corner[v][0] > 5 ? 0.75f : 0.25f; /* x < 5: red texel, else blue */
+      uvs[2 * v + 1] = 0.5f;
+    }
+    image.width = 2;
+    image.height = 1;
+    image.channels = 3;
+    image.pixels = texels;
+    memset(&mesh, 0, sizeof mesh);
+    mesh.struct_size = sizeof mesh;
+    mesh.name = "memory_cube";
+    mesh.vertex_count = 8;
+    mesh.positions = positions;
+    mesh.uvs = uvs;
+    mesh.triangle_count = 12;
+    mesh.indices = &faces[0][0];
+    mesh.image_count = 1;
+    mesh.images = &image;
+    memset(&settings, 0, sizeof settings);
+    settings.struct_size = sizeof settings;
+    settings.profile = argv[2];
+    settings.up = UNSCATTER_UP_Z;
+    job = NULL;
+    status = d->job_create_from_mesh(&settings, &mesh, &job, &error);
+    CHECK(status == UNSCATTER_OK, "job from an in-memory mesh");
+    if (error) fprintf(stderr, "c_host: %s\n", error);
+    d->free_string(error);
+    error = NULL;
+    if (job) {
+      CHECK(d->job_run(job, NULL, NULL, NULL, &error) == UNSCATTER_OK, "run the in-memory job");
+      snprintf(path, sizeof path, "%s/memory", argv[4]);
+      CHECK(d->job_export(job, "voxelprint", path, 0, NULL, NULL, NULL, &error) == UNSCATTER_OK,
+            "export the in-memory job");
+      if (error) fprintf(stderr, "c_host: %s\n", error);
+      d->free_string(error);
+      error = NULL;
+      snprintf(path, sizeof path, "%s/memory/slices/memory_cube_0001.png", argv[4]);
+      CHECK(exists(path), "the in-memory job's first slice");
+      CHECK(d->job_report(job, &text, NULL) == UNSCATTER_OK && text && strstr(text, "surface_samples"),
+            "report of the in-memory job");
+      d->free_string(text);
+      text = NULL;
+      d->job_free(job);
+    }
+  }
   dlclose(library);
   printf("%d passed, %d failed\n", failures ? 0 : 1, failures ? 1 : 0);
   return failures ? 1 : 0;
