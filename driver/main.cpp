@@ -12,6 +12,7 @@
 
 #include "calibration/calibrate.h"
 #include "core/common/error.h"
+#include "core/predict/slab_cli.h"
 #include "driver/cli_progress.h"
 #include "driver/demo_model.h"
 #include "driver/driver_loader.h"
@@ -320,6 +321,27 @@ int main(int argc, char** argv) {
   calibrate_app->add_option("--name", calibrate_options.name, "Name of the new profile");
   calibrate_app->add_option("--seed", calibrate_options.seed, "Random seed")->capture_default_str();
 
+  SlabCommandArgs slab_args;
+  CLI::App* slab_app = app.add_subcommand(
+      "slab",
+      "Predict a laterally infinite slab (homogeneous or layered) with the Monte Carlo engine");
+  slab_app->add_option("--albedo", slab_args.albedo, "Single-scattering albedo A or R,G,B");
+  slab_app->add_option("--sigma-t", slab_args.sigma_t, "Extinction S or R,G,B [1/mm]");
+  slab_app->add_option("--thickness-mm", slab_args.thickness_mm, "Slab thickness [mm]");
+  slab_app->add_option("--layer", slab_args.layers,
+                       "ALBEDO:SIGMA_T:THICKNESS_MM[:G], top first (repeat for layers)");
+  slab_app->add_option("--g", slab_args.g, "Henyey-Greenstein anisotropy")->capture_default_str();
+  slab_app->add_option("--ior", slab_args.ior, "Index of refraction")->capture_default_str();
+  slab_app->add_option("--light", slab_args.light, "all (from all around) or top")
+      ->capture_default_str();
+  slab_app->add_option("--spp", slab_args.spp, "Paths per channel")->capture_default_str();
+  slab_app->add_option("--seed", slab_args.seed, "Random seed")->capture_default_str();
+  slab_app->add_option("--coat-mm", slab_args.coat_mm, "Clear coat on both faces [mm]")
+      ->capture_default_str();
+  slab_app->add_option("--threads", slab_args.threads, "Worker threads (0: all cores)")
+      ->capture_default_str();
+  slab_app->add_flag("--json", slab_args.json, "Print one JSON object");
+
   std::string demo_folder;
   CLI::App* demo = app.add_subcommand(
       "demo-model", "Write the built-in demo model (20 mm textured cube, OBJ, mm, z up)");
@@ -358,6 +380,13 @@ int main(int argc, char** argv) {
     if (calibrate_app->parsed()) {
       calibrate_options.reflectance_model = parse_reflectance_model(reflectance);
       return calibrate_command(calibrate_options, std::cerr);
+    }
+    if (slab_app->parsed()) {
+      std::unique_ptr<tbb::global_control> limit;
+      if (slab_args.threads > 0)
+        limit = std::make_unique<tbb::global_control>(tbb::global_control::max_allowed_parallelism,
+                                                      size_t(slab_args.threads));
+      return run_slab_command(slab_args, std::cout);
     }
     if (demo->parsed()) {
       std::printf("%s\n", write_demo_model(demo_folder).string().c_str());

@@ -26,6 +26,7 @@ class HenyeyGreenstein {
   /// The phase function of anisotropy `g`; throws Error unless -1 < g < 1.
   explicit HenyeyGreenstein(double g);
 
+  /// The anisotropy (mean cosine of the scattering angle).
   double g() const { return g_; }
 
   /// The cosine of the scattering angle for a uniform number u in [0, 1); its mean is g.

@@ -57,24 +57,31 @@ ShellExit simulate_exit(const HenyeyGreenstein& phase, double radius, PathRng& r
 }  // namespace
 
 ShellTables::ShellTables(double g) : g_(g) {
+  static_cast<void>(HenyeyGreenstein(g));  // validates g now, not at the first big step
   for (int k = 0; k < kShellRadii; ++k)
     radii_[size_t(k)] = kShellMinRadius * std::pow(2.0, 0.5 * k);
   entries_.resize(size_t(kShellRadii) << kShellEntryBits);
-  const HenyeyGreenstein phase(g);
-  const ExponentialZiggurat& exponential = exponential_ziggurat();
-  const std::uint64_t g_key = std::bit_cast<std::uint64_t>(g);
-  // Entry i of table k is a pure function of (g, k, i): the same bytes for any thread count.
-  // Isolated, so that while it waits this thread never picks up an outer task that could ask
-  // for_g() for the tables it is building (for_g() holds its lock meanwhile).
-  tbb::this_task_arena::isolate([&] {
-    tbb::parallel_for(tbb::blocked_range<size_t>(0, entries_.size(), 256),
-                      [&](const tbb::blocked_range<size_t>& range) {
-                        for (size_t i = range.begin(); i != range.end(); ++i) {
-                          const int k = int(i >> kShellEntryBits);
-                          PathRng rng(kShellSeed, g_key, i, 0);
-                          entries_[i] = simulate_exit(phase, radii_[size_t(k)], rng, exponential);
-                        }
-                      });
+}
+
+void ShellTables::build(int k) const {
+  std::call_once(once_[size_t(k)], [&] {
+    const HenyeyGreenstein phase(g_);
+    const ExponentialZiggurat& exponential = exponential_ziggurat();
+    const std::uint64_t g_key = std::bit_cast<std::uint64_t>(g_);
+    const size_t first = size_t(k) << kShellEntryBits;
+    // Entry i is a pure function of (g, i): the same bytes for any thread count. Isolated, so
+    // that while it waits this thread never picks up an outer task (a walk that could block
+    // on this very table).
+    tbb::this_task_arena::isolate([&] {
+      tbb::parallel_for(tbb::blocked_range<size_t>(first, first + kShellEntries, 256),
+                        [&](const tbb::blocked_range<size_t>& range) {
+                          for (size_t i = range.begin(); i != range.end(); ++i) {
+                            PathRng rng(kShellSeed, g_key, i, 0);
+                            entries_[i] = simulate_exit(phase, radii_[size_t(k)], rng, exponential);
+                          }
+                        });
+    });
+    built_[size_t(k)].store(true, std::memory_order_release);
   });
 }
 

@@ -13,11 +13,15 @@
 // after how many collisions. A random rotation about the actual direction places it.
 //
 // The tables are finite samples (kShellEntries walks per radius), so they stand in for the exit
-// distribution with a small, fixed error; it is measured against the adding-doubling table and
-// the plain walk in the tests, and it stays below the Monte Carlo noise of the suite.
+// distribution with a small, fixed error. Measured on the semi-infinite white slab (albedo
+// 0.99947, 2e6 paths, one path seed, four table seeds): at 2^16 entries the reflectance moved
+// by sd 8e-5 between table seeds (their mean 0.81000 against adding-doubling's 0.81006); at
+// 2^15 by sd 4e-4. Hence 2^16: far below the suite's Monte Carlo noise and the 0.003 tolerance.
 #include <array>
+#include <atomic>
 #include <cstddef>
 #include <cstdint>
+#include <mutex>
 #include <vector>
 
 namespace unscatter {
@@ -35,20 +39,25 @@ struct ShellExit {
 /// step saves too few collisions to pay for its table look-up and rotation.
 inline constexpr int kShellRadii = 9;
 inline constexpr double kShellMinRadius = 4.0;
-/// Walks per table: a power of two, so an entry is picked with a mask.
+/// Walks per table: a power of two, so an entry is picked with a mask. 2^16 walks of all nine
+/// radii are 1.7e8 collisions (~3 s on 2 cores), so each radius is built on first use.
 inline constexpr int kShellEntryBits = 16;
 inline constexpr std::uint32_t kShellEntries = 1u << kShellEntryBits;
 
 /// The shell tables of one Henyey-Greenstein anisotropy.
 class ShellTables {
  public:
-  /// The tables for g, built on first use (a few seconds on 2 cores, then cached for the
-  /// process; thread-safe). Deterministic: the same entries on every machine and thread count.
+  /// The tables for g, cached for the process (thread-safe). Each radius's table is built on
+  /// its first use (a walk that needs it waits; ~1.5 s for the largest on 2 cores).
+  /// Deterministic: the same entries on every machine and thread count.
   static const ShellTables& for_g(double g);
 
-  /// Builds the tables now (for_g() is the normal entry).
+  /// Tables for g, none built yet (for_g() is the normal entry).
   explicit ShellTables(double g);
+  ShellTables(const ShellTables&) = delete;
+  ShellTables& operator=(const ShellTables&) = delete;
 
+  /// The anisotropy the tables were made for.
   double g() const { return g_; }
   /// Index of the largest table radius <= optical_radius, or -1 when below kShellMinRadius.
   int pick(double optical_radius) const {
@@ -59,17 +68,23 @@ class ShellTables {
   }
   /// Optical radius of table k.
   double radius(int k) const { return radii_[std::size_t(k)]; }
-  /// Entry `index` (masked to the table size) of table k.
+  /// Entry `index` (masked to the table size) of table k; builds the table first if needed.
   const ShellExit& entry(int k, std::uint64_t index) const {
-    return entries_[(std::size_t(k) << kShellEntryBits) | std::size_t(index & (kShellEntries - 1))];
+    const std::size_t slot = std::size_t(k);
+    if (!built_[slot].load(std::memory_order_acquire)) build(k);
+    return entries_[(slot << kShellEntryBits) | std::size_t(index & (kShellEntries - 1))];
   }
-  /// Mean collisions per step of table k (for benchmarks).
+  /// Mean collisions per step of table k (for benchmarks and tests).
   double mean_collisions(int k) const;
 
  private:
+  void build(int k) const;  // once per radius, whichever thread comes first
+
   double g_;
   std::array<double, kShellRadii> radii_{};
-  std::vector<ShellExit> entries_;
+  mutable std::vector<ShellExit> entries_;
+  mutable std::array<std::once_flag, kShellRadii> once_;
+  mutable std::array<std::atomic<bool>, kShellRadii> built_{};
 };
 
 }  // namespace unscatter

@@ -59,8 +59,9 @@ struct SlabOptions {
   std::uint64_t seed = 0;
   /// Worker threads; 0 uses the current TBB arena (all cores, or a tbb::global_control limit).
   int threads = 0;
-  /// Big steps through the deep homogeneous parts (shell_tracing.h): 2-9x faster on white,
-  /// same mean within the tables' small error. The first use builds the tables (~1 s).
+  /// Big steps through the deep homogeneous parts (shell_tracing.h): 4-9x more paths/s on
+  /// white, the same mean within the tables' error (~1e-4). Tables are built once per process
+  /// and radius on first use (up to ~3 s in all, counted in the first prediction's seconds).
   bool shell_tracing = true;
   WalkSettings walk;  ///< eta_inside is taken from the spec
 };
@@ -120,6 +121,7 @@ class SlabBoundary {
   /// skip the ray test for the many steps deep inside a thick slab (the same path a print's
   /// boundary takes).
   double clearance(const glm::dvec3& p) const { return std::min(-p.z, p.z - bottom_z_); }
+  /// z of the bottom face [mm].
   double bottom_z() const { return bottom_z_; }
 
  private:
@@ -130,7 +132,9 @@ class SlabBoundary {
 class HomogeneousMedium {
  public:
   explicit HomogeneousMedium(const ScatteringCoefficients& c) : c_(c) {}
+  /// sigma_t itself: delta tracking makes no null collisions here.
   double majorant() const { return c_.sigma_t; }
+  /// The one material, wherever p is.
   const ScatteringCoefficients& coefficients(const glm::dvec3&) const { return c_; }
   /// Everywhere the same material (the boundary's clearance limits big steps).
   double homogeneous_radius(const glm::dvec3&) const {
@@ -146,7 +150,9 @@ class LayeredMedium {
  public:
   /// Layers top first with their thicknesses [mm].
   LayeredMedium(std::vector<ScatteringCoefficients> layers, const std::vector<double>& thickness);
+  /// The largest sigma_t of the layers.
   double majorant() const { return majorant_; }
+  /// The layer containing p (a point on an interface belongs to the layer above).
   const ScatteringCoefficients& coefficients(const glm::dvec3& p) const {
     // A handful of layers: a linear scan beats a search.
     const size_t last = layers_.size() - 1;

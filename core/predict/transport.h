@@ -20,8 +20,11 @@
 // not save work.
 //
 // Absorption is by albedo weighting (weight *= albedo at each real collision), which is exact;
-// below kRouletteWeight an unbiased Russian roulette ends paths that could only contribute
-// little (survivors carry weight / p, so the mean is unchanged).
+// below kRouletteWeight an unbiased Russian roulette plays (survivors carry weight / p, so the
+// mean is unchanged). Where the medium and the boundary can say how far the material around a
+// point extends, the walk takes big steps through it from precomputed sphere crossings (shell
+// tracing, shell_tracing.h).
+#include <algorithm>
 #include <cmath>
 #include <concepts>
 #include <cstdint>
@@ -108,7 +111,9 @@ struct TransportCounters {
   std::uint64_t shell_steps = 0;           ///< big steps through homogeneous material
   std::uint64_t shell_collisions = 0;      ///< real collisions those steps stood for
 
+  /// Collisions the walk made itself (real and null; not those big steps stood for).
   std::uint64_t collisions() const { return real_collisions + null_collisions; }
+  /// Adds another set of counts (for reductions).
   TransportCounters& operator+=(const TransportCounters& other);
 };
 

@@ -132,7 +132,10 @@ Throughput run_plain(double albedo, double sigma_t, double thickness, std::uint6
 TEST(TransportBench, DISABLED_WhiteSlabThroughput) {
   tbb::global_control threads(tbb::global_control::max_allowed_parallelism, 2);
   const std::uint64_t spp = 40000;
-  ShellTables::for_g(0.4);  // built once per process (timed separately below)
+  // Build every radius's table now (once per process; timed separately below), so that the
+  // rows measure the walk only.
+  const ShellTables& tables_04 = ShellTables::for_g(0.4);
+  for (int k = 0; k < kShellRadii; ++k) tables_04.mean_collisions(k);
   std::printf("white slab, 10 mm, g 0.4, n 1.5, %llu paths per channel, 2 threads\n",
               static_cast<unsigned long long>(spp));
   std::printf("%-8s %-5s %-3s %-6s %9s %9s %8s %9s %9s %10s %9s\n", "albedo", "coat", "ch",
@@ -185,7 +188,8 @@ TEST(TransportBench, DISABLED_WhiteSlabThroughput) {
       "over shells off\n");
   const auto start = std::chrono::steady_clock::now();
   const ShellTables tables(0.5);
-  std::printf("building one g's shell tables: %.2f s\n",
+  for (int k = 0; k < kShellRadii; ++k) tables.mean_collisions(k);
+  std::printf("building one g's shell tables (all %d radii, 2 threads): %.2f s\n", kShellRadii,
               std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
 }
 

@@ -178,7 +178,7 @@ int main(int argc, char** argv) {
   }
   /* Job 3: in-memory triangles, UVs and a texture image (a 10 mm cube, red and blue halves). */
   {
-    static const float corner[8][3] = {{0, 0, 0}, {10, 0, 0}, {10, 10, 0}, {0, 10, 0},
+    static const float corner[8][3] = {{0, 0, 0},  {10, 0, 0},  {10, 10, 0},  {0, 10, 0},
                                        {0, 0, 10}, {10, 0, 10}, {10, 10, 10}, {0, 10, 10}};
     static const uint32_t faces[12][3] = {{0, 2, 1}, {0, 3, 2}, {4, 5, 6}, {4, 6, 7},
                                           {0, 1, 5}, {0, 5, 4}, {1, 2, 6}, {1, 6, 5},
@@ -230,7 +230,8 @@ int main(int argc, char** argv) {
       error = NULL;
       snprintf(path, sizeof path, "%s/memory/slices/memory_cube_0001.png", argv[4]);
       CHECK(exists(path), "the in-memory job's first slice");
-      CHECK(d->job_report(job, &text, NULL) == UNSCATTER_OK && text && strstr(text, "surface_samples"),
+      CHECK(d->job_report(job, &text, NULL) == UNSCATTER_OK && text &&
+                strstr(text, "surface_samples"),
             "report of the in-memory job");
       d->free_string(text);
       text = NULL;
