@@ -17,6 +17,34 @@ int MaterialGrid::block_label(int bi, int bj, int bk) const {
   return (entry & kUniformBit) ? int(entry & 0xFFu) : kMixedBrick;
 }
 
+double MaterialGrid::homogeneous_radius_mm(const glm::dvec3& point_mm) const {
+  const double fx = point_mm.x * inv_pitch_.x, fy = point_mm.y * inv_pitch_.y,
+               fz = point_mm.z * inv_pitch_.z;
+  if (!(fx >= 0.0 && fx < double(printer_.nx) && fy >= 0.0 && fy < double(printer_.ny) &&
+        fz >= 0.0 && fz < double(printer_.nz)))
+    return 0.0;
+  // The same voxel as label_at(), so the brick is the one holding the point's label.
+  const int bi = int(fx) >> kBrickShiftX, bj = int(fy) >> kBrickShiftY,
+            bk = int(fz) >> kBrickShiftZ;
+  const size_t brick = (size_t(bk) * size_t(bny_) + size_t(bj)) * size_t(bnx_) + size_t(bi);
+  if (!(bricks_[brick] & kUniformBit)) return 0.0;
+  // Distance to the brick's own faces, then L rings of bricks of the same label: a voxel of
+  // another label lies L + 1 bricks away along some axis, so at least L bricks' width further.
+  const glm::dvec3 lo = glm::dvec3(bi, bj, bk) * brick_mm_;
+  const glm::dvec3 hi = lo + brick_mm_;
+  double face = std::min({point_mm.x - lo.x, hi.x - point_mm.x, point_mm.y - lo.y,
+                          hi.y - point_mm.y, point_mm.z - lo.z, hi.z - point_mm.z});
+  const double reach = double(brick_reach_[brick]);
+  const double brick_min = std::min({brick_mm_.x, brick_mm_.y, brick_mm_.z});
+  // Bricks past the grid's far faces are clipped: voxels outside the grid are empty.
+  const glm::dvec3 size = glm::dvec3(printer_.nx, printer_.ny, printer_.nz) * voxel_size_mm();
+  const double grid_face = std::min({point_mm.x, size.x - point_mm.x, point_mm.y,
+                                     size.y - point_mm.y, point_mm.z, size.z - point_mm.z});
+  face = std::min(face + reach * brick_min, grid_face);
+  // A margin for the rounding between millimetres and voxel indices.
+  return std::max(0.0, face * (1.0 - 1e-9) - 1e-9);
+}
+
 glm::ivec3 MaterialGrid::voxel_of(const glm::dvec3& point_mm) const {
   return glm::ivec3(int(std::floor(point_mm.x * inv_pitch_.x)),
                     int(std::floor(point_mm.y * inv_pitch_.y)),
@@ -187,10 +215,63 @@ MaterialGrid MaterialGridBuilder::finish() {
     for (size_t b = layer * per_layer; b < (layer + 1) * per_layer; ++b)
       if (!(g.bricks_[b] & MaterialGrid::kUniformBit)) g.bricks_[b] += offset;
   }
+  compute_brick_reach();
   g.majorant_ = glm::dvec3(0.0);
   for (size_t label = 0; label < g.counts_.size(); ++label)
     if (g.counts_[label] > 0) g.majorant_ = glm::max(g.majorant_, g.optics_[label].sigma_t);
   return std::move(grid_);
+}
+
+// A multi-source breadth-first search over the 26-connected brick grid gives each brick its
+// Chebyshev distance D to the nearest seed: a mixed brick, or a uniform brick with a neighbour
+// (bricks outside the grid count as empty) of another label or mixed. No seed lies within D - 1
+// of a brick, and a non-seed's neighbours all share its label, so every brick within D of it
+// is uniform with its label: D is the brick's reach.
+void MaterialGridBuilder::compute_brick_reach() {
+  MaterialGrid& g = grid_;
+  g.brick_mm_ = glm::dvec3(MaterialGrid::kBrickX, MaterialGrid::kBrickY, MaterialGrid::kBrickZ) *
+                g.voxel_size_mm();
+  const int nx = g.bnx_, ny = g.bny_, nz = g.bnz_;
+  const size_t count = g.bricks_.size();
+  auto index = [&](int i, int j, int k) {
+    return (size_t(k) * size_t(ny) + size_t(j)) * size_t(nx) + size_t(i);
+  };
+  constexpr uint8_t kUnset = 255;
+  g.brick_reach_.assign(count, kUnset);
+  std::vector<uint32_t> frontier, next;
+  for (int k = 0; k < nz; ++k)
+    for (int j = 0; j < ny; ++j)
+      for (int i = 0; i < nx; ++i) {
+        const int own = g.block_label(i, j, k);
+        bool seed = own == MaterialGrid::kMixedBrick;
+        for (int dk = -1; dk <= 1 && !seed; ++dk)
+          for (int dj = -1; dj <= 1 && !seed; ++dj)
+            for (int di = -1; di <= 1 && !seed; ++di)
+              seed = g.block_label(i + di, j + dj, k + dk) != own;
+        if (seed) {
+          g.brick_reach_[index(i, j, k)] = 0;
+          frontier.push_back(uint32_t(index(i, j, k)));
+        }
+      }
+  // Distances past 254 bricks (over 8 cm) stay capped at 255.
+  for (uint8_t d = 1; d < kUnset && !frontier.empty(); ++d) {
+    next.clear();
+    for (const uint32_t b : frontier) {
+      const int i = int(b % uint32_t(nx)), j = int((b / uint32_t(nx)) % uint32_t(ny)),
+                k = int(b / (uint32_t(nx) * uint32_t(ny)));
+      for (int dk = -1; dk <= 1; ++dk)
+        for (int dj = -1; dj <= 1; ++dj)
+          for (int di = -1; di <= 1; ++di) {
+            const int ii = i + di, jj = j + dj, kk = k + dk;
+            if (ii < 0 || jj < 0 || kk < 0 || ii >= nx || jj >= ny || kk >= nz) continue;
+            uint8_t& r = g.brick_reach_[index(ii, jj, kk)];
+            if (r != kUnset) continue;
+            r = d;
+            next.push_back(uint32_t(index(ii, jj, kk)));
+          }
+    }
+    frontier.swap(next);
+  }
 }
 
 MaterialGrid build_material_grid(const PreparedJob& job, const PrinterProfile& profile,

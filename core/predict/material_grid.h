@@ -85,6 +85,12 @@ class MaterialGrid {
   /// Number of bricks along x, y, z.
   glm::ivec3 brick_counts() const { return {bnx_, bny_, bnz_}; }
 
+  /// A lower bound [mm] on the distance from `point_mm` to any voxel whose label differs from
+  /// the label at `point_mm` (the grid's faces count as such): the ball of that radius lies in
+  /// voxels of one label. 0 in bricks of more than one label and outside the grid. From a
+  /// brick-level distance transform built once by the builder, so thread-safe.
+  double homogeneous_radius_mm(const glm::dvec3& point_mm) const;
+
   /// Index of the voxel containing `point_mm` (may lie outside the grid).
   glm::ivec3 voxel_of(const glm::dvec3& point_mm) const;
   /// Lower corner of voxel (i, j, k) [mm]; its extent is voxel_size_mm().
@@ -123,6 +129,11 @@ class MaterialGrid {
   int bnx_ = 0, bny_ = 0, bnz_ = 0;
   std::vector<uint32_t> bricks_;
   std::vector<uint8_t> pool_;
+  // Per brick: the largest L (capped at 255) such that every brick within Chebyshev distance L
+  // (in bricks) is uniform with this brick's label; 0 for mixed bricks and bricks next to
+  // another label (a mixed brick gives radius 0: see homogeneous_radius_mm).
+  std::vector<uint8_t> brick_reach_;
+  glm::dvec3 brick_mm_{0.0};  // brick size [mm]
   std::array<LabelOptics, 256> optics_{};
   glm::dvec3 majorant_{0.0};
   std::array<uint64_t, 256> counts_{};
@@ -151,6 +162,7 @@ class MaterialGridBuilder {
  private:
   struct Layer;
   void pack_layer(int layer, Layer& pending);
+  void compute_brick_reach();
 
   MaterialGrid grid_;
   std::mutex mutex_;

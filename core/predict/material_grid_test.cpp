@@ -202,6 +202,48 @@ TEST_F(SphereMedium, UniformBricksHoldOneLabel) {
   EXPECT_LT(double(grid_->memory_bytes()), voxels);
 }
 
+// Conservative: every voxel that meets the ball of homogeneous_radius_mm around a point holds
+// the point's label (outside the grid: empty), and the bound is not vacuous in the white core.
+TEST_F(SphereMedium, HomogeneousRadiusBallHoldsOneLabel) {
+  const PrinterGrid& p = grid_->printer();
+  const glm::dvec3 pitch = grid_->voxel_size_mm();
+  const glm::dvec3 size = glm::dvec3(p.nx, p.ny, p.nz) * pitch;
+  std::mt19937_64 rng(5);
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  int positive = 0;
+  double largest = 0.0;
+  for (int n = 0; n < 400; ++n) {
+    // Half the points anywhere in the grid's box (and a little past it), half near the centre.
+    glm::dvec3 point;
+    for (int a = 0; a < 3; ++a)
+      point[a] = n % 2 ? -0.05 * size[a] + 1.1 * size[a] * unit(rng)
+                       : centre_[a] + (unit(rng) - 0.5) * 1.6;
+    const double r = grid_->homogeneous_radius_mm(point);
+    ASSERT_GE(r, 0.0);
+    if (r == 0.0) continue;
+    ++positive;
+    largest = std::max(largest, r);
+    const uint8_t own = grid_->label_at(point);
+    const glm::ivec3 lo = grid_->voxel_of(point - glm::dvec3(r)),
+                     hi = grid_->voxel_of(point + glm::dvec3(r));
+    for (int k = lo.z; k <= hi.z; ++k)
+      for (int j = lo.y; j <= hi.y; ++j)
+        for (int i = lo.x; i <= hi.x; ++i) {
+          const glm::dvec3 vmin = grid_->voxel_min_mm({i, j, k});
+          const glm::dvec3 nearest = glm::clamp(point, vmin, vmin + pitch);
+          if (glm::distance(nearest, point) >= r) continue;
+          ASSERT_EQ(grid_->label(i, j, k), own)
+              << "point " << point.x << " " << point.y << " " << point.z << " radius " << r
+              << " voxel " << i << " " << j << " " << k;
+        }
+  }
+  std::printf("[ info ] %d of 400 points with a positive radius, largest %.3f mm\n", positive,
+              largest);
+  EXPECT_GT(positive, 100);
+  EXPECT_GT(largest, 0.5);
+  EXPECT_EQ(grid_->homogeneous_radius_mm(glm::dvec3(-1.0)), 0.0);
+}
+
 TEST_F(SphereMedium, SlicesInAnyOrderFromManyThreadsGiveTheSameGrid) {
   std::vector<int> order(slices_->size());
   for (size_t k = 0; k < order.size(); ++k) order[k] = int(k);

@@ -13,24 +13,38 @@ namespace unscatter {
 namespace {
 
 // One colour channel of the material grid as the walk sees it: a coefficient table per label.
+// With `shells`, the labels present carry shell tables too (fetched here, before any parallel
+// work) and big steps follow the grid's homogeneous_radius_mm. coefficients() hands out the
+// entry with tables only where the ball around p is wide enough for a step: the optics are the
+// same either way, but the walk then asks the boundary's clearance (near the surface a distance
+// field sample, the dearest part of a collision) only where a step can follow.
 class GridChannelMedium {
  public:
-  GridChannelMedium(const MaterialGrid& grid, int channel) : grid_(grid) {
+  GridChannelMedium(const MaterialGrid& grid, int channel, bool shells) : grid_(grid) {
     for (int label = 0; label < 256; ++label) {
       const LabelOptics& o = grid.optics(uint8_t(label));
-      table_[size_t(label)] =
-          ScatteringCoefficients::make(o.sigma_t[channel], o.albedo[channel], o.g[channel]);
+      const double sigma_t = o.sigma_t[channel], albedo = o.albedo[channel], g = o.g[channel];
+      plain_[size_t(label)] = ScatteringCoefficients::make(sigma_t, albedo, g);
+      const bool present = grid.label_counts()[size_t(label)] > 0;
+      shells_[size_t(label)] = shells && present
+                                   ? ScatteringCoefficients::make_with_shells(sigma_t, albedo, g)
+                                   : plain_[size_t(label)];
     }
     majorant_ = grid.majorant()[channel];
   }
   double majorant() const { return majorant_; }
   const ScatteringCoefficients& coefficients(const glm::dvec3& p) const {
-    return table_[grid_.label_at(p)];
+    const uint8_t label = grid_.label_at(p);
+    const ScatteringCoefficients& c = shells_[label];
+    if (c.shells == nullptr || !(grid_.homogeneous_radius_mm(p) * c.sigma_t >= kShellMinRadius))
+      return plain_[label];
+    return c;
   }
+  double homogeneous_radius(const glm::dvec3& p) const { return grid_.homogeneous_radius_mm(p); }
 
  private:
   const MaterialGrid& grid_;
-  std::array<ScatteringCoefficients, 256> table_;
+  std::array<ScatteringCoefficients, 256> plain_, shells_;
   double majorant_ = 0.0;
 };
 
@@ -67,7 +81,9 @@ SurfacePrediction predict_surface_samples(const SolutionGrid& grid, const Materi
   const auto started = std::chrono::steady_clock::now();
   if (options.spp < 2) throw Error("prediction needs at least 2 paths per sample (--spp)");
   const std::array<GridChannelMedium, 3> channels = {
-      GridChannelMedium(medium, 0), GridChannelMedium(medium, 1), GridChannelMedium(medium, 2)};
+      GridChannelMedium(medium, 0, options.shell_tracing),
+      GridChannelMedium(medium, 1, options.shell_tracing),
+      GridChannelMedium(medium, 2, options.shell_tracing)};
   const PrintBoundary walls(boundary);
   WalkSettings walk;
   walk.eta_inside = profile.index_of_refraction;

@@ -19,6 +19,10 @@ namespace unscatter {
 struct SurfacePredictionOptions {
   std::uint64_t spp = 64;  ///< paths per sample and channel
   std::uint64_t seed = 0;
+  /// Big steps through the deep homogeneous parts of the grid (shell tracing, shell_tracing.h;
+  /// MaterialGrid::homogeneous_radius_mm and Boundary::clearance bound them). Off: every
+  /// collision is walked (for checks against the plain walk).
+  bool shell_tracing = true;
 };
 
 /// Predicted linear RGB per surface sample, with the standard error of each mean.

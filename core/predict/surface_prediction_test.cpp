@@ -3,6 +3,8 @@
 #include <gtest/gtest.h>
 #include <tbb/global_control.h>
 
+#include <cmath>
+#include <cstdio>
 #include <cstring>
 
 #include "core/job/job.h"
@@ -24,12 +26,13 @@ struct PredictedPrint {
 };
 
 SurfacePrediction predict(const PreparedJob& job, const PrinterProfile& profile, std::uint64_t spp,
-                          std::uint64_t seed = 0) {
+                          std::uint64_t seed = 0, bool shell_tracing = true) {
   const MaterialGrid medium = build_material_grid(job, profile);
   const Boundary boundary = build_boundary(job, profile);
   SurfacePredictionOptions options;
   options.spp = spp;
   options.seed = seed;
+  options.shell_tracing = shell_tracing;
   return predict_surface_samples(job.grid, medium, boundary, profile, options);
 }
 
@@ -118,6 +121,41 @@ TEST_F(SpherePrediction, ErrorFallsAsOneOverSqrtSpp) {
   EXPECT_GT(mean.x, mean.y);
   EXPECT_GT(mean.x, mean.z);
   EXPECT_LT(mean.x, 0.96);
+}
+
+// Big steps (shell tracing through the white core) must not change the prediction: the mean
+// over all samples per channel with and without them agrees within 3 combined standard errors
+// (independent paths per sample, so the standard error of the all-sample mean is the root sum
+// of the per-sample ones over the sample count). A sphere big enough for a white core of a few
+// millimetres, where the steps happen.
+TEST(SurfacePrediction, BigStepsAgreeWithThePlainWalk) {
+  const PrinterProfile profile = j750();
+  Scene sphere = testing::make_icosphere(3.0, {0, 0, 0}, 4);
+  sphere.colors.assign(sphere.positions.size(), glm::vec3(0.8f, 0.3f, 0.2f));
+  Diagnostics diagnostics;
+  const PreparedJob job =
+      prepare_job(std::move(sphere), profile, JobSettings{}, null_interrupter(), diagnostics);
+  const SurfacePrediction big = predict(job, profile, 8, 3, true);
+  const SurfacePrediction plain = predict(job, profile, 8, 4, false);
+  EXPECT_GT(big.counters.shell_steps, 0u);
+  EXPECT_EQ(plain.counters.shell_steps, 0u);
+  const double n = double(big.mean.size());
+  glm::dvec3 mean_big(0.0), mean_plain(0.0), var_big(0.0), var_plain(0.0);
+  for (size_t s = 0; s < big.mean.size(); ++s) {
+    mean_big += big.mean[s] / n;
+    mean_plain += plain.mean[s] / n;
+    var_big += big.stderr_of_mean[s] * big.stderr_of_mean[s] / (n * n);
+    var_plain += plain.stderr_of_mean[s] * plain.stderr_of_mean[s] / (n * n);
+  }
+  for (int c = 0; c < 3; ++c) {
+    const double combined = std::sqrt(var_big[c] + var_plain[c]);
+    std::printf("[ info ] channel %d: %.5f with big steps, %.5f without (combined se %.5f)\n", c,
+                mean_big[c], mean_plain[c], combined);
+    EXPECT_NEAR(mean_big[c], mean_plain[c], 3.0 * combined) << "channel " << c;
+  }
+  std::printf("[ info ] collisions %.3g with big steps (%llu steps), %.3g without\n",
+              double(big.counters.collisions()), (unsigned long long)big.counters.shell_steps,
+              double(plain.counters.collisions()));
 }
 
 }  // namespace

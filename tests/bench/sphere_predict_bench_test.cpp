@@ -1,10 +1,15 @@
 // Benchmark (disabled in the suite): predict every surface sample of a 2 cm sphere, white with
 // a 0.3 mm coloured shell, with the reference profile. Run as
 //   UNSCATTER_BENCH_SPP=64 build/tests/sphere_predict_bench_test --gtest_also_run_disabled_tests
+// It runs with big steps (shell tracing), then without as the baseline of the same run
+// (UNSCATTER_BENCH_PLAIN=0 skips the baseline), and prints both, the speed-up and how far the
+// all-sample means moved in units of their combined standard error.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <string>
 
 #include "core/job/job.h"
 #include "core/predict/surface_prediction.h"
@@ -35,15 +40,45 @@ TEST(SpherePredictBench, DISABLED_TwoCentimetreSphere) {
   const char* env = std::getenv("UNSCATTER_BENCH_SPP");
   SurfacePredictionOptions options;
   options.spp = env ? std::strtoull(env, nullptr, 10) : 64;
-  const SurfacePrediction p = predict_surface_samples(job.grid, medium, boundary, profile, options);
-  const double paths = double(p.counters.paths);
-  std::printf(
-      "2 cm sphere: %zu surface samples, %llu spp: %.1f s; %.3g paths/s, %.3g real + %.3g null "
-      "collisions/s, %.1f collisions/path, %llu big steps\n",
-      job.grid.samples.size(), (unsigned long long)options.spp, p.seconds, paths / p.seconds,
-      double(p.counters.real_collisions) / p.seconds,
-      double(p.counters.null_collisions) / p.seconds, double(p.counters.collisions()) / paths,
-      (unsigned long long)p.counters.shell_steps);
+  const char* plain_env = std::getenv("UNSCATTER_BENCH_PLAIN");
+  const bool baseline = !(plain_env && std::string(plain_env) == "0");
+  auto report = [&](const char* name, const SurfacePrediction& p) {
+    const double paths = double(p.counters.paths);
+    std::printf(
+        "2 cm sphere (%s): %zu surface samples, %llu spp: %.1f s; %.3g paths/s, %.3g real + %.3g "
+        "null collisions/s, %.1f collisions/path, %llu big steps standing for %.3g collisions\n",
+        name, job.grid.samples.size(), (unsigned long long)options.spp, p.seconds,
+        paths / p.seconds, double(p.counters.real_collisions) / p.seconds,
+        double(p.counters.null_collisions) / p.seconds, double(p.counters.collisions()) / paths,
+        (unsigned long long)p.counters.shell_steps, double(p.counters.shell_collisions));
+  };
+  auto all_sample_mean = [](const SurfacePrediction& p, glm::dvec3& variance) {
+    const double n = double(p.mean.size());
+    glm::dvec3 mean(0.0);
+    variance = glm::dvec3(0.0);
+    for (size_t s = 0; s < p.mean.size(); ++s) {
+      mean += p.mean[s] / n;
+      variance += p.stderr_of_mean[s] * p.stderr_of_mean[s] / (n * n);
+    }
+    return mean;
+  };
+  options.shell_tracing = true;
+  const SurfacePrediction big =
+      predict_surface_samples(job.grid, medium, boundary, profile, options);
+  report("big steps", big);
+  if (!baseline) return;
+  options.shell_tracing = false;
+  const SurfacePrediction plain =
+      predict_surface_samples(job.grid, medium, boundary, profile, options);
+  report("no big steps", plain);
+  glm::dvec3 var_big, var_plain;
+  const glm::dvec3 mean_big = all_sample_mean(big, var_big),
+                   mean_plain = all_sample_mean(plain, var_plain);
+  std::printf("speed-up %.2fx in time; all-sample means", plain.seconds / big.seconds);
+  for (int c = 0; c < 3; ++c)
+    std::printf(" %.5f vs %.5f (%+.2f se)", mean_big[c], mean_plain[c],
+                (mean_big[c] - mean_plain[c]) / std::sqrt(var_big[c] + var_plain[c]));
+  std::printf("\n");
 }
 
 }  // namespace
