@@ -2,8 +2,11 @@
 #include <tbb/global_control.h>
 
 #include <CLI/CLI.hpp>
+#include <algorithm>
 #include <csignal>
 #include <cstdio>
+#include <filesystem>
+#include <fstream>
 #include <iostream>
 #include <memory>
 #include <nlohmann/json.hpp>
@@ -12,10 +15,16 @@
 
 #include "calibration/calibrate.h"
 #include "core/common/error.h"
+#include "core/job/job.h"
+#include "core/predict/boundary.h"
+#include "core/predict/material_grid.h"
+#include "core/predict/preview.h"
 #include "core/predict/slab_cli.h"
 #include "driver/cli_progress.h"
 #include "driver/demo_model.h"
 #include "driver/driver_loader.h"
+#include "formats/mesh_io.h"
+#include "formats/png_image.h"
 #include "formats/profile_json.h"
 
 namespace {
@@ -201,6 +210,122 @@ int run_print(const PrintArgs& args, const HostOptions& host, const std::string&
   return 0;
 }
 
+struct PreviewArgs {
+  std::string input;  // a model file or a job folder
+  std::string out;
+  std::string profile;  // empty: the job's profile, else j750
+  std::string units;
+  double size_mm = 0.0;
+  std::string up = "y";
+  bool allow_open = false;
+  PreviewOptions render;
+  int threads = 0;
+  bool quiet = false;
+};
+
+// The host's progress bar, cancelled by Ctrl-C.
+class CancellableProgress : public Interrupter {
+ public:
+  explicit CancellableProgress(CliProgress& progress) : progress_(progress) {}
+  void start(const char* stage) override { progress_.start(stage); }
+  void end() override { progress_.end(); }
+  bool wasInterrupted(int percent = -1) override {
+    progress_.wasInterrupted(percent);
+    return g_cancel != 0;
+  }
+
+ private:
+  CliProgress& progress_;
+};
+
+// `unscatter preview`: redoes the job of a model (direct mode, as `print` would with the same
+// placement options) or of a job folder (the model and longest object side its job.json
+// records; --up and --units must then match the print's), then renders it (core/predict/preview.h).
+int run_preview(PreviewArgs args) {
+  std::filesystem::path model = args.input;
+  if (std::filesystem::is_directory(model)) {
+    const std::filesystem::path manifest_path = model / "job.json";
+    std::ifstream file(manifest_path);
+    if (!file) throw InputError(manifest_path.string() + ": cannot read (not a job folder?)");
+    nlohmann::json manifest;
+    try {
+      manifest = nlohmann::json::parse(file);
+      // As `print` recorded it: relative to where it ran, else try beside the job folder.
+      const std::filesystem::path recorded = manifest.at("model").get<std::string>();
+      model = recorded;
+      if (recorded.is_relative() && !std::filesystem::exists(recorded) &&
+          std::filesystem::exists(std::filesystem::path(args.input).parent_path() / recorded))
+        model = std::filesystem::path(args.input).parent_path() / recorded;
+      if (!(args.size_mm > 0.0)) {
+        const auto object = manifest.at("dimensions_mm").at("object");
+        args.size_mm = std::max(
+            {object.at(0).get<double>(), object.at(1).get<double>(), object.at(2).get<double>()});
+      }
+      if (args.profile.empty() && manifest.contains("profile"))
+        args.profile = manifest["profile"].at("id").get<std::string>();
+    } catch (const nlohmann::json::exception& e) {
+      throw InputError(manifest_path.string() + ": " + e.what());
+    }
+    if (manifest.value("mode", std::string("direct")) != "direct")
+      throw InputError(manifest_path.string() + ": only direct-mode jobs can be previewed");
+  }
+  if (args.profile.empty()) args.profile = "j750";
+  const auto dirs = default_profile_dirs();
+  const PrinterProfile profile = load_profile(find_profile(args.profile, dirs), dirs);
+
+  JobSettings settings;
+  if (!args.units.empty()) settings.placement.unit_mm = unit_to_mm(args.units);
+  if (args.size_mm > 0.0) settings.placement.size_mm = args.size_mm;
+  if (args.up == "x")
+    settings.placement.up = UpAxis::X;
+  else if (args.up == "y")
+    settings.placement.up = UpAxis::Y;
+  else if (args.up == "z")
+    settings.placement.up = UpAxis::Z;
+  else
+    throw InputError("--up: '" + args.up + "' is not one of x, y, z");
+  settings.allow_open = args.allow_open;
+
+  std::unique_ptr<tbb::global_control> limit;
+  if (args.threads > 0)
+    limit = std::make_unique<tbb::global_control>(tbb::global_control::max_allowed_parallelism,
+                                                  size_t(args.threads));
+  CliProgress progress(args.quiet);
+  CancellableProgress interrupter(progress);
+  std::signal(SIGINT, host_on_sigint);
+  Diagnostics diagnostics([&](const std::string& message) {
+    progress.clear_line();
+    std::fprintf(stderr, "warning: %s\n", message.c_str());
+  });
+  Scene scene = load_mesh(model, diagnostics);
+  const PreparedJob job =
+      prepare_job(std::move(scene), profile, settings, interrupter, diagnostics);
+  const MaterialGrid medium = build_material_grid(job, profile, interrupter);
+  const Boundary boundary = build_boundary(job, profile, interrupter);
+  const PreviewImage image =
+      render_preview(job, medium, boundary, profile, args.render, interrupter);
+
+  RgbImage png;
+  png.width = image.width;
+  png.height = image.height;
+  png.pixels.resize(size_t(png.width) * size_t(png.height) * 3);
+  for (int y = 0; y < png.height; ++y)
+    for (int x = 0; x < png.width; ++x) {
+      const auto rgb = image.srgb8(x, y);
+      std::copy(
+          rgb.begin(), rgb.end(),
+          png.pixels.begin() + std::ptrdiff_t((size_t(y) * size_t(png.width) + size_t(x)) * 3));
+    }
+  write_png(args.out, png);
+  if (!args.quiet) {
+    progress.clear_line();
+    std::fprintf(stderr, "wrote %s: %d x %d px, %llu paths per pixel and channel, %.1f s\n",
+                 args.out.c_str(), png.width, png.height,
+                 static_cast<unsigned long long>(args.render.paths), image.seconds);
+  }
+  return 0;
+}
+
 int run_drivers(const HostOptions& host) {
   std::vector<std::filesystem::path> extra(host.driver_paths.begin(), host.driver_paths.end());
   std::vector<std::string> problems;
@@ -342,6 +467,46 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   slab_app->add_flag("--json", slab_args.json, "Print one JSON object");
 
+  PreviewArgs preview_args;
+  CLI::App* preview_app = app.add_subcommand(
+      "preview", "Render the predicted print (direct mode) under white light to a PNG");
+  preview_app
+      ->add_option("input", preview_args.input,
+                   "Model file (.glb, .gltf, .obj) or a job folder written by `print`")
+      ->required();
+  preview_app->add_option("--out", preview_args.out, "PNG file to write")->required();
+  preview_app->add_option("--profile", preview_args.profile,
+                          "Printer profile name or JSON path (default: the job's, else j750)");
+  preview_app->add_option("--units", preview_args.units,
+                          "Model units: mm, cm, m, in (default mm; glTF is metres unless given)");
+  preview_app->add_option("--size-mm", preview_args.size_mm,
+                          "Scale uniformly: longest side in mm (default for a job folder: its "
+                          "object size)");
+  preview_app->add_option("--up", preview_args.up, "Model axis that points up: x, y, z")
+      ->capture_default_str();
+  preview_app->add_flag("--allow-open", preview_args.allow_open,
+                        "Accept meshes that are not closed");
+  preview_app->add_option("--width", preview_args.render.width, "Image width = height [px]")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 16384));
+  preview_app->add_option("--paths", preview_args.render.paths, "Paths per pixel and channel")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  preview_app->add_option("--seed", preview_args.render.seed, "Random seed")->capture_default_str();
+  preview_app
+      ->add_option("--azimuth", preview_args.render.azimuth_deg,
+                   "Camera azimuth [deg] (0: from the model's front, + towards +x)")
+      ->capture_default_str();
+  preview_app
+      ->add_option("--elevation", preview_args.render.elevation_deg,
+                   "Camera elevation above the horizontal [deg]")
+      ->capture_default_str();
+  preview_app->add_option("--fov", preview_args.render.field_of_view_deg, "Field of view [deg]")
+      ->capture_default_str();
+  preview_app->add_option("--threads", preview_args.threads, "Worker threads (0: all cores)")
+      ->capture_default_str();
+  preview_app->add_flag("--quiet", preview_args.quiet, "No progress output");
+
   std::string demo_folder;
   CLI::App* demo = app.add_subcommand(
       "demo-model", "Write the built-in demo model (20 mm textured cube, OBJ, mm, z up)");
@@ -388,6 +553,7 @@ int main(int argc, char** argv) {
                                                       size_t(slab_args.threads));
       return run_slab_command(slab_args, std::cout);
     }
+    if (preview_app->parsed()) return run_preview(preview_args);
     if (demo->parsed()) {
       std::printf("%s\n", write_demo_model(demo_folder).string().c_str());
       return 0;
