@@ -16,68 +16,12 @@
 #include "core/common/error.h"
 #include "core/job/job.h"
 #include "core/predict/fresnel.h"
+#include "core/predict/print_walk.h"
 #include "core/predict/rng.h"
 #include "core/predict/transport.h"
 
 namespace unscatter {
 namespace {
-
-// One colour channel of the material grid as the walk sees it (the pattern of
-// surface_prediction.cpp): a coefficient table per label. Big steps (shell tracing) only when
-// the grid can say how far its material around a point extends (homogeneous_radius_mm); a
-// template so that this compiles against a grid with or without it.
-template <class Grid>
-class PreviewChannelMedium {
- public:
-  static constexpr bool kHasRadius = requires(const Grid& g, const glm::dvec3& p) {
-    g.homogeneous_radius_mm(p);
-  };
-
-  PreviewChannelMedium(const Grid& grid, int channel, bool shells) : grid_(grid) {
-    for (int label = 0; label < 256; ++label) {
-      const LabelOptics& o = grid.optics(uint8_t(label));
-      const bool present = grid.label_counts()[size_t(label)] > 0;
-      table_[size_t(label)] =
-          kHasRadius && shells && present
-              ? ScatteringCoefficients::make_with_shells(o.sigma_t[channel], o.albedo[channel],
-                                                         o.g[channel])
-              : ScatteringCoefficients::make(o.sigma_t[channel], o.albedo[channel], o.g[channel]);
-    }
-    majorant_ = grid.majorant()[channel];
-  }
-  double majorant() const { return majorant_; }
-  const ScatteringCoefficients& coefficients(const glm::dvec3& p) const {
-    return table_[grid_.label_at(p)];
-  }
-  double homogeneous_radius(const glm::dvec3& p) const requires kHasRadius {
-    return grid_.homogeneous_radius_mm(p);
-  }
-
- private:
-  const Grid& grid_;
-  std::array<ScatteringCoefficients, 256> table_;
-  double majorant_ = 0.0;
-};
-
-// The coat's outer surface as the walk sees it; a crossing at the origin itself is skipped.
-class PreviewBoundary {
- public:
-  explicit PreviewBoundary(const Boundary& boundary) : boundary_(boundary) {}
-  BoundaryHit intersect(const glm::dvec3& p, const glm::dvec3& d) const {
-    BoundaryHit hit;
-    if (const auto crossing = boundary_.intersect(p, d, std::numeric_limits<double>::infinity(),
-                                                  Boundary::kEpsilonMm)) {
-      hit.distance = crossing->distance;
-      hit.normal = crossing->normal;
-      hit.face = 0;
-    }
-    return hit;
-  }
-  double clearance(const glm::dvec3& p) const { return boundary_.clearance(p); }
-
- private:
-  const Boundary& boundary_;
-};
 
 // The jitter of a pixel's primary rays comes from this stream (channels use 0, 1, 2).
 constexpr std::uint64_t kJitterStream = 3;
@@ -131,11 +75,11 @@ PreviewImage render_preview(const PreparedJob& job, const MaterialGrid& medium,
   const glm::dvec3 up = glm::cross(right, forward);
   const double tan_half = std::tan(half_fov);
 
-  const std::array<PreviewChannelMedium<MaterialGrid>, 3> channels = {
-      PreviewChannelMedium<MaterialGrid>(medium, 0, options.shell_tracing),
-      PreviewChannelMedium<MaterialGrid>(medium, 1, options.shell_tracing),
-      PreviewChannelMedium<MaterialGrid>(medium, 2, options.shell_tracing)};
-  const PreviewBoundary walls(boundary);
+  const std::array<GridChannelMedium, 3> channels = {
+      GridChannelMedium(medium, 0, options.shell_tracing),
+      GridChannelMedium(medium, 1, options.shell_tracing),
+      GridChannelMedium(medium, 2, options.shell_tracing)};
+  const PrintBoundary walls(boundary);
   WalkSettings walk;
   walk.eta_inside = profile.index_of_refraction;
   const double eta = profile.index_of_refraction;
