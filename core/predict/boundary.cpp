@@ -7,6 +7,7 @@
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <glm/common.hpp>
 #include <glm/geometric.hpp>
@@ -47,24 +48,71 @@ struct Boundary::Impl {
   // most collisions happen deep inside, and the walk asks after every one).
   static constexpr double kClearanceUnitMm = 0.02;
   glm::dvec3 table_origin{0.0};
-  double cell_mm = 0.0;
+  double cell_mm = 0.0, inv_cell_mm = 0.0;
   glm::ivec3 cells{0};
+  glm::dvec3 table_extent{0.0};  // cells, as doubles
   std::vector<uint8_t> table;
   double field_reach = 0.0;  // the largest clearance the distance field can give
+
+  using SdfAccessor = openvdb::FloatGrid::ConstUnsafeAccessor;
 
   double sample_sdf(const glm::dvec3& point_mm) const {
     // A fresh unregistered accessor per call keeps concurrent queries independent and cheap
     // (a registered one costs a concurrent-map insert); the tree is never modified.
-    openvdb::FloatGrid::ConstUnsafeAccessor accessor(sdf->tree());
+    const SdfAccessor accessor(sdf->tree());
     const openvdb::Vec3d index =
         sdf->transform().worldToIndex(openvdb::Vec3d(point_mm.x, point_mm.y, point_mm.z));
     return double(openvdb::tools::BoxSampler::sample(accessor, index));
   }
 
+  // The distance field's bound: coat - sdf(p) - one voxel (a margin for the field's error and
+  // for the mesh's chords), sdf trilinear as BoxSampler samples it.
+  double field_bound(double sdf_value) const { return coat_mm - sdf_value - voxel_mm; }
+
+  // Clearance field: the field bound's minimum over each cell of the distance field's lattice
+  // (the cube between eight voxel centres, where the trilinear sdf is at most its largest
+  // corner), in units of kFieldUnitMm. Held in blocks of 8^3 cells like the tree's leaves;
+  // a block whose cells all share one value (far from the band's leaves) is stored as it.
+  static constexpr double kFieldUnitMm = 1e-4;
+  static constexpr uint32_t kUniformBlock = 0x80000000u;
+  bool has_field = false;
+  glm::dvec3 field_origin{0.0};  // world position of the first cell's lower corner
+  double inv_voxel = 0.0;
+  glm::ivec3 field_blocks{0};
+  glm::dvec3 field_extent{0.0};         // cells, as doubles
+  std::vector<uint32_t> field_entries;  // per block: kUniformBlock | units, or pool index
+  std::vector<uint16_t> field_pool;     // 512 cells per dense block, x fastest
+
+  double field_clearance(const glm::dvec3& point_mm) const {
+    const glm::dvec3 f = (point_mm - field_origin) * inv_voxel;
+    if (!(f.x >= 0.0 && f.y >= 0.0 && f.z >= 0.0 && f.x < field_extent.x && f.y < field_extent.y &&
+          f.z < field_extent.z))
+      return 0.0;
+    const int i = int(f.x), j = int(f.y), k = int(f.z);
+    const uint32_t entry =
+        field_entries[(size_t(k >> 3) * size_t(field_blocks.y) + size_t(j >> 3)) *
+                          size_t(field_blocks.x) +
+                      size_t(i >> 3)];
+    if (entry & kUniformBlock) return double(entry & ~kUniformBlock) * kFieldUnitMm;
+    const size_t cell = (size_t(k & 7) * 8 + size_t(j & 7)) * 8 + size_t(i & 7);
+    return double(field_pool[size_t(entry) * 512 + cell]) * kFieldUnitMm;
+  }
+
+  void build_clearance_field(size_t max_blocks);
+
+  // max(coarse table, field bound), the field asked only where it could win: its bound is
+  // capped by the band's depth.
+  double clearance(const glm::dvec3& point_mm) const {
+    const double from_table = table_clearance(point_mm);
+    if (from_table >= field_reach) return from_table;
+    if (has_field) return std::max(from_table, field_clearance(point_mm));
+    return std::max(from_table, field_bound(sample_sdf(point_mm)));
+  }
+
   double table_clearance(const glm::dvec3& point_mm) const {
-    const glm::dvec3 f = (point_mm - table_origin) / cell_mm;
-    if (!(f.x >= 0.0 && f.y >= 0.0 && f.z >= 0.0 && f.x < double(cells.x) &&
-          f.y < double(cells.y) && f.z < double(cells.z)))
+    const glm::dvec3 f = (point_mm - table_origin) * inv_cell_mm;
+    if (!(f.x >= 0.0 && f.y >= 0.0 && f.z >= 0.0 && f.x < table_extent.x && f.y < table_extent.y &&
+          f.z < table_extent.z))
       return 0.0;
     const size_t index =
         (size_t(f.z) * size_t(cells.y) + size_t(f.y)) * size_t(cells.x) + size_t(f.x);
@@ -80,6 +128,38 @@ struct Boundary::Impl {
       impl->embree_error =
           "Embree error " + std::to_string(int(code)) + ": " + (message ? message : "(no message)");
   }
+
+  // (v1 - v0) x (v2 - v0) of triangle t: outward, with twice its area as length.
+  glm::dvec3 area_normal(uint32_t t) const {
+    const size_t i = size_t(t) * 3;
+    const glm::dvec3 v0 = vertex(indices[i]);
+    return glm::cross(vertex(indices[i + 1]) - v0, vertex(indices[i + 2]) - v0);
+  }
+
+  // An Embree context that carries the boundary to its filter (Embree hands the filter the
+  // context it was given, so the struct may extend it).
+  struct ExitingContext {
+    RTCIntersectContext context;
+    const Impl* boundary;
+  };
+
+  // Keeps only crossings at which the ray leaves (direction . outward normal > 0); degenerate
+  // triangles, whose neighbours cover the same points, are dropped too.
+  static void keep_exiting_crossings(const RTCFilterFunctionNArguments* args) {
+    const auto* context = reinterpret_cast<const ExitingContext*>(args->context);
+    for (unsigned i = 0; i < args->N; ++i) {
+      if (args->valid[i] != -1) continue;
+      const glm::dvec3 normal =
+          context->boundary->area_normal(RTCHitN_primID(args->hit, args->N, i));
+      const glm::dvec3 direction(RTCRayN_dir_x(args->ray, args->N, i),
+                                 RTCRayN_dir_y(args->ray, args->N, i),
+                                 RTCRayN_dir_z(args->ray, args->N, i));
+      if (!(glm::dot(direction, normal) > 0.0)) args->valid[i] = 0;
+    }
+  }
+
+  std::optional<BoundaryCrossing> trace(const glm::dvec3& origin_mm, const glm::dvec3& direction,
+                                        double tmax, double tnear, bool exiting_only) const;
 
   // Outward direction from the distance field, for degenerate triangles only.
   glm::dvec3 sdf_gradient(const glm::dvec3& p) const {
@@ -144,6 +224,8 @@ void Boundary::Impl::build_clearance_table(double max_cells) {
   cell_mm = std::max(2.0 * voxel_mm, std::cbrt(extent.x * extent.y * extent.z / max_cells));
   table_origin = lo - glm::dvec3(cell_mm);
   cells = glm::ivec3(glm::ceil(extent / cell_mm)) + 2;
+  inv_cell_mm = 1.0 / cell_mm;
+  table_extent = glm::dvec3(cells);
   const size_t count = size_t(cells.x) * size_t(cells.y) * size_t(cells.z);
   const double half_diagonal = 0.5 * std::sqrt(3.0) * cell_mm;
 
@@ -190,6 +272,86 @@ void Boundary::Impl::build_clearance_table(double max_cells) {
     table[n] =
         bound <= 0.0 ? uint8_t(0) : uint8_t(std::min(255.0, std::floor(bound / kClearanceUnitMm)));
   });
+}
+
+void Boundary::Impl::build_clearance_field(size_t max_blocks) {
+  // Only for a translated uniform lattice (what the voxelizer makes), where cell = floor(index).
+  const openvdb::math::Transform& transform = sdf->transform();
+  if (!transform.isLinear() || !transform.hasUniformScale()) return;
+  openvdb::CoordBBox leaves;
+  for (auto leaf = sdf->tree().cbeginLeaf(); leaf; ++leaf) leaves.expand(leaf->origin());
+  if (leaves.empty()) return;
+  // One block of padding below (cells there have upper corners in the lowest leaves) and one
+  // above the highest leaf's block.
+  const openvdb::Coord first = leaves.min() - openvdb::Coord(8);
+  const openvdb::Coord last = leaves.max() + openvdb::Coord(16);
+  const glm::ivec3 blocks((last.x() - first.x()) / 8, (last.y() - first.y()) / 8,
+                          (last.z() - first.z()) / 8);
+  const size_t count = size_t(blocks.x) * size_t(blocks.y) * size_t(blocks.z);
+  if (count > max_blocks) return;  // a print this large samples the field itself
+
+  const double unit = kFieldUnitMm;
+  auto units = [&](float sdf_max) {
+    // Rounded down, so the field never promises more than the bound.
+    const double bound = field_bound(double(sdf_max));
+    return bound <= 0.0 ? uint32_t(0) : uint32_t(std::min(65535.0, std::floor(bound / unit)));
+  };
+  auto block_origin = [&](size_t b) {
+    const int bi = int(b % size_t(blocks.x)), bj = int((b / size_t(blocks.x)) % size_t(blocks.y)),
+              bk = int(b / (size_t(blocks.x) * size_t(blocks.y)));
+    return first + openvdb::Coord(8 * bi, 8 * bj, 8 * bk);
+  };
+  // Pass 1: a block is uniform when neither it nor its seven upper neighbours (which hold its
+  // cells' upper corners) is a leaf: the tree is then constant over each of the eight 8^3
+  // regions, and their largest value bounds every cell.
+  std::vector<uint32_t> entries(count);
+  std::vector<uint8_t> dense(count);
+  tbb::parallel_for(size_t(0), count, [&](size_t b) {
+    const SdfAccessor accessor(sdf->tree());
+    const openvdb::Coord origin = block_origin(b);
+    float top = -std::numeric_limits<float>::infinity();
+    bool leaf = false;
+    for (int c = 0; c < 8 && !leaf; ++c) {
+      const openvdb::Coord corner = origin + openvdb::Coord(8 * (c & 1), 4 * (c & 2), 2 * (c & 4));
+      leaf = accessor.probeConstLeaf(corner) != nullptr;
+      top = std::max(top, accessor.getValue(corner));
+    }
+    dense[b] = leaf;
+    if (!leaf) entries[b] = kUniformBlock | units(top);
+  });
+  uint32_t dense_count = 0;
+  for (size_t b = 0; b < count; ++b)
+    if (dense[b]) entries[b] = dense_count++;
+  // Pass 2: each dense block's cells from the tree's values at their eight corners.
+  field_pool.assign(size_t(dense_count) * 512, 0);
+  tbb::parallel_for(size_t(0), count, [&](size_t b) {
+    if (!dense[b]) return;
+    const SdfAccessor accessor(sdf->tree());
+    const openvdb::Coord origin = block_origin(b);
+    // The 9^3 lattice values the block's cells touch, then each cell's largest corner.
+    std::array<float, 729> value;
+    for (int k = 0; k < 9; ++k)
+      for (int j = 0; j < 9; ++j)
+        for (int i = 0; i < 9; ++i)
+          value[size_t((k * 9 + j) * 9 + i)] = accessor.getValue(origin + openvdb::Coord(i, j, k));
+    uint16_t* block_cells = &field_pool[size_t(entries[b]) * 512];
+    for (int k = 0; k < 8; ++k)
+      for (int j = 0; j < 8; ++j)
+        for (int i = 0; i < 8; ++i) {
+          float top = -std::numeric_limits<float>::infinity();
+          for (int c = 0; c < 8; ++c)
+            top = std::max(
+                top, value[size_t(((k + (c >> 2)) * 9 + j + ((c >> 1) & 1)) * 9 + i + (c & 1))]);
+          block_cells[(k * 8 + j) * 8 + i] = uint16_t(units(top));
+        }
+  });
+  field_entries = std::move(entries);
+  field_blocks = blocks;
+  field_extent = glm::dvec3(blocks) * 8.0;
+  const openvdb::Vec3d corner = transform.indexToWorld(first);
+  field_origin = glm::dvec3(corner.x(), corner.y(), corner.z());
+  inv_voxel = 1.0 / transform.voxelSize()[0];
+  has_field = true;
 }
 
 Boundary::Boundary(const SolutionGrid& grid, double coat_mm, Interrupter& interrupter)
@@ -244,7 +406,8 @@ Boundary::Boundary(const SolutionGrid& grid, double coat_mm, Interrupter& interr
                 std::to_string(int(rtcGetDeviceError(nullptr))) + ")");
   rtcSetDeviceErrorFunction(b.device, Impl::record_error, &b);
   b.scene = rtcNewScene(b.device);
-  rtcSetSceneFlags(b.scene, RTC_SCENE_FLAG_ROBUST);
+  rtcSetSceneFlags(b.scene,
+                   RTCSceneFlags(RTC_SCENE_FLAG_ROBUST | RTC_SCENE_FLAG_CONTEXT_FILTER_FUNCTION));
   rtcSetSceneBuildQuality(b.scene, RTC_BUILD_QUALITY_HIGH);
   RTCGeometry geometry = rtcNewGeometry(b.device, RTC_GEOMETRY_TYPE_TRIANGLE);
   rtcSetGeometryBuildQuality(geometry, RTC_BUILD_QUALITY_HIGH);
@@ -263,6 +426,7 @@ Boundary::Boundary(const SolutionGrid& grid, double coat_mm, Interrupter& interr
   const float deepest =
       std::min(openvdb::tools::minMax(grid.sdf->tree()).min(), -grid.sdf->background());
   b.field_reach = coat_mm - double(deepest) - grid.voxel_mm;
+  b.build_clearance_field(size_t(16) << 20);
   interrupter.end();
 }
 
@@ -273,9 +437,24 @@ Boundary& Boundary::operator=(Boundary&&) noexcept = default;
 std::optional<BoundaryCrossing> Boundary::intersect(const glm::dvec3& origin_mm,
                                                     const glm::dvec3& direction, double tmax,
                                                     double tnear) const {
-  const Impl& b = *impl_;
-  RTCIntersectContext context;
-  rtcInitIntersectContext(&context);
+  return impl_->trace(origin_mm, direction, tmax, tnear, false);
+}
+
+std::optional<BoundaryCrossing> Boundary::exit_crossing(const glm::dvec3& origin_mm,
+                                                        const glm::dvec3& direction,
+                                                        double tmax) const {
+  return impl_->trace(origin_mm, direction, tmax, 0.0, true);
+}
+
+std::optional<BoundaryCrossing> Boundary::Impl::trace(const glm::dvec3& origin_mm,
+                                                      const glm::dvec3& direction, double tmax,
+                                                      double tnear, bool exiting_only) const {
+  const Impl& b = *this;
+  Impl::ExitingContext exiting;
+  rtcInitIntersectContext(&exiting.context);
+  exiting.boundary = this;
+  if (exiting_only) exiting.context.filter = Impl::keep_exiting_crossings;
+  RTCIntersectContext& context = exiting.context;
   RTCRayHit rayhit;
   rayhit.ray.org_x = float(origin_mm.x);
   rayhit.ray.org_y = float(origin_mm.y);
@@ -301,9 +480,7 @@ std::optional<BoundaryCrossing> Boundary::intersect(const glm::dvec3& origin_mm,
   hit.triangle = rayhit.hit.primID;
   // The normal from our own (outward-wound) triangle rather than Embree's Ng, whose sign
   // follows Embree's winding convention.
-  const size_t t = size_t(hit.triangle) * 3;
-  const glm::dvec3 v0 = b.vertex(b.indices[t]);
-  const glm::dvec3 n = glm::cross(b.vertex(b.indices[t + 1]) - v0, b.vertex(b.indices[t + 2]) - v0);
+  const glm::dvec3 n = b.area_normal(hit.triangle);
   const double length = glm::length(n);
   hit.normal = length > 0.0 ? n / length : b.sdf_gradient(hit.point);
   return hit;
@@ -314,12 +491,7 @@ double Boundary::signed_distance(const glm::dvec3& point_mm) const {
 }
 
 double Boundary::clearance(const glm::dvec3& point_mm) const {
-  // max(table bound, field bound), with the field sampled only where it could win: deep inside
-  // the table's bound (one load) is enough, and the field's value is capped by its band.
-  const double from_table = impl_->table_clearance(point_mm);
-  if (from_table >= impl_->field_reach) return from_table;
-  // One voxel of margin for the field's error and for the mesh's chords.
-  return std::max(from_table, -signed_distance(point_mm) - impl_->voxel_mm);
+  return impl_->clearance(point_mm);
 }
 
 SensorStart Boundary::sensor_start(const glm::dvec3& position, const glm::dvec3& normal) const {

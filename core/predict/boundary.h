@@ -58,6 +58,15 @@ class Boundary {
                                             double tmax = std::numeric_limits<double>::infinity(),
                                             double tnear = 0.0) const;
 
+  /// The first crossing along origin + t * direction, t in [0, tmax], at which the ray leaves
+  /// the print (direction . outward normal > 0), for rays from inside. Crossings into the print
+  /// are skipped: a ray from inside meets one only through rounding at its origin (a ray that
+  /// starts on the boundary, or a hair outside it), so no tnear is needed and a ray from a
+  /// boundary point cannot step over a real crossing close by.
+  std::optional<BoundaryCrossing> exit_crossing(
+      const glm::dvec3& origin_mm, const glm::dvec3& direction,
+      double tmax = std::numeric_limits<double>::infinity()) const;
+
   /// True where the point is inside the print (coat included): sdf < coat, trilinear.
   bool inside(const glm::dvec3& point_mm) const { return signed_distance(point_mm) < 0.0; }
   /// The solution grid's signed distance minus the coat [mm]: negative inside the boundary.
@@ -65,9 +74,9 @@ class Boundary {
   /// lower bound of the distance).
   double signed_distance(const glm::dvec3& point_mm) const;
   /// A distance [mm] within which the point surely has no boundary (0 near or outside it): a
-  /// flight shorter than this needs no intersect() call. The larger of two lower bounds: a
-  /// precomputed table (one load; loses about 0.7 mm, so it serves deep inside) and the
-  /// distance field less one solution voxel (sampled only where it can beat the table).
+  /// flight shorter than this needs no intersect() call. Asked after every collision, so it is
+  /// two precomputed tables, a load each: a coarse one that serves deep inside (it loses about
+  /// 0.4 mm) and, where the distance field has values, a per-voxel one (see clearance_field).
   double clearance(const glm::dvec3& point_mm) const;
 
   /// The sensor start of a surface sample (position p, outward unit normal n): the first

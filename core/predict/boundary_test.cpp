@@ -137,7 +137,8 @@ TEST_F(SphereBoundary, InsideAndClearanceFollowTheCoat) {
     EXPECT_FALSE(boundary_->inside(centre_ + (kRadius + 5.0) * d));
   }
   // The clearance never exceeds the true distance to the boundary, inside or out, and is
-  // useful inside: near the boundary within one voxel of the truth (the field's margin),
+  // useful inside: near the boundary within one voxel (the field's margin) plus a voxel
+  // diagonal (the field is tabulated per cell, at the cell's largest corner) of the truth,
   // deeper within the table's loss (seed depth plus three half diagonals of its cells).
   std::printf("[ info ] clearance at the centre %.3f mm of %.3f\n", boundary_->clearance(centre_),
               kRadius + coat());
@@ -149,7 +150,8 @@ TEST_F(SphereBoundary, InsideAndClearanceFollowTheCoat) {
     ASSERT_GE(clearance, 0.0);
     ASSERT_LE(clearance, std::max(truth, 0.0) + 1e-3) << "at radius " << r;
     // The field reaches about 0.47 mm below the boundary (the job's interior band).
-    const double expected = std::max(std::min(truth, 0.45) - kVoxel - 0.01, truth - 0.7);
+    const double expected =
+        std::max(std::min(truth, 0.45) - (1.0 + std::sqrt(3.0)) * kVoxel - 0.01, truth - 0.7);
     ASSERT_GE(clearance, expected) << "at radius " << r;
   }
 }

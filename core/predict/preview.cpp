@@ -79,7 +79,6 @@ PreviewImage render_preview(const PreparedJob& job, const MaterialGrid& medium,
       GridChannelMedium(medium, 0, options.shell_tracing),
       GridChannelMedium(medium, 1, options.shell_tracing),
       GridChannelMedium(medium, 2, options.shell_tracing)};
-  const PrintBoundary walls(boundary);
   WalkSettings walk;
   walk.eta_inside = profile.index_of_refraction;
   const double eta = profile.index_of_refraction;
@@ -93,6 +92,7 @@ PreviewImage render_preview(const PreparedJob& job, const MaterialGrid& medium,
 
   auto render_row = [&](int y) {
     TransportCounters counters;
+    const PrintBoundary walls(boundary);
     for (int x = 0; x < w; ++x) {
       const size_t pixel = size_t(y) * size_t(w) + size_t(x);
       glm::dvec3 sum(0.0);

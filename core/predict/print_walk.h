@@ -14,49 +14,42 @@ namespace unscatter {
 
 // One colour channel of the material grid as the walk sees it: a coefficient table per label.
 // With `shells`, the labels present carry shell tables too (fetched here, before any parallel
-// work) and big steps follow the grid's homogeneous_radius_mm. coefficients() hands out the
-// entry with tables only where the ball around p is wide enough for a step: the optics are the
-// same either way, but the walk then asks the boundary's clearance (near the surface a distance
-// field sample, the dearest part of a collision) only where a step can follow.
+// work) and big steps follow the grid's homogeneous_radius_mm.
 class GridChannelMedium {
  public:
   GridChannelMedium(const MaterialGrid& grid, int channel, bool shells) : grid_(grid) {
     for (int label = 0; label < 256; ++label) {
       const LabelOptics& o = grid.optics(uint8_t(label));
       const double sigma_t = o.sigma_t[channel], albedo = o.albedo[channel], g = o.g[channel];
-      plain_[size_t(label)] = ScatteringCoefficients::make(sigma_t, albedo, g);
       const bool present = grid.label_counts()[size_t(label)] > 0;
       shells_[size_t(label)] = shells && present
                                    ? ScatteringCoefficients::make_with_shells(sigma_t, albedo, g)
-                                   : plain_[size_t(label)];
+                                   : ScatteringCoefficients::make(sigma_t, albedo, g);
     }
     majorant_ = grid.majorant()[channel];
   }
   double majorant() const { return majorant_; }
   const ScatteringCoefficients& coefficients(const glm::dvec3& p) const {
-    const uint8_t label = grid_.label_at(p);
-    const ScatteringCoefficients& c = shells_[label];
-    if (c.shells == nullptr || !(grid_.homogeneous_radius_mm(p) * c.sigma_t >= kShellMinRadius))
-      return plain_[label];
-    return c;
+    return shells_[grid_.label_at(p)];
   }
   double homogeneous_radius(const glm::dvec3& p) const { return grid_.homogeneous_radius_mm(p); }
 
  private:
   const MaterialGrid& grid_;
-  std::array<ScatteringCoefficients, 256> plain_, shells_;
+  std::array<ScatteringCoefficients, 256> shells_;  // with shell tables where `shells`
   double majorant_ = 0.0;
 };
 
-// The coat's outer surface as the walk sees it. A crossing at the origin itself is skipped
-// (tnear), since the walk restarts on the boundary after an internal reflection.
+// The coat's outer surface as the walk sees it: only crossings out of the print count
+// (Boundary::exit_crossing), so the crossing a path starts on after an internal reflection is
+// skipped and no real one close by is.
 class PrintBoundary {
  public:
   explicit PrintBoundary(const Boundary& boundary) : boundary_(boundary) {}
-  BoundaryHit intersect(const glm::dvec3& p, const glm::dvec3& d) const {
+  BoundaryHit intersect(const glm::dvec3& p, const glm::dvec3& d,
+                        double tmax = std::numeric_limits<double>::infinity()) const {
     BoundaryHit hit;
-    if (const auto crossing = boundary_.intersect(p, d, std::numeric_limits<double>::infinity(),
-                                                  Boundary::kEpsilonMm)) {
+    if (const auto crossing = boundary_.exit_crossing(p, d, tmax)) {
       hit.distance = crossing->distance;
       hit.normal = crossing->normal;
       hit.face = 0;

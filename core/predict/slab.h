@@ -103,8 +103,10 @@ inline constexpr int kBottomFace = 1;
 class SlabBoundary {
  public:
   explicit SlabBoundary(double thickness_mm) : bottom_z_(-thickness_mm) {}
-  /// The face a ray from inside meets first.
-  BoundaryHit intersect(const glm::dvec3& p, const glm::dvec3& d) const {
+  /// The face a ray from inside meets first (at any distance: tmax only bounds what a caller
+  /// needs, and two planes cost nothing).
+  BoundaryHit intersect(const glm::dvec3& p, const glm::dvec3& d,
+                        double /*tmax*/ = std::numeric_limits<double>::infinity()) const {
     BoundaryHit hit;
     if (d.z > 0.0) {
       hit.distance = std::max(0.0, -p.z / d.z);

@@ -28,7 +28,6 @@ SurfacePrediction predict_surface_samples(const SolutionGrid& grid, const Materi
       GridChannelMedium(medium, 0, options.shell_tracing),
       GridChannelMedium(medium, 1, options.shell_tracing),
       GridChannelMedium(medium, 2, options.shell_tracing)};
-  const PrintBoundary walls(boundary);
   WalkSettings walk;
   walk.eta_inside = profile.index_of_refraction;
 
@@ -41,6 +40,7 @@ SurfacePrediction predict_surface_samples(const SolutionGrid& grid, const Materi
 
   auto run_block = [&](size_t b) {
     TransportCounters& counters = block_counters[b];
+    const PrintBoundary walls(boundary);
     for (size_t s = b * kBlockSamples; s < std::min(n, (b + 1) * kBlockSamples); ++s) {
       const SurfaceSample& sample = grid.samples[s];
       const SensorStart start = boundary.sensor_start(sample);

@@ -74,14 +74,18 @@ struct BoundaryHit {
   int face = -1;                     ///< which part of the boundary (slab: kTopFace, ...)
 };
 
-/// A closed boundary seen from inside: `intersect(origin, direction)` returns the first crossing
-/// at a distance > 0 (a crossing at the origin itself must be skipped: after an internal
-/// reflection the walk restarts on the boundary). Optionally `clearance(p)`, a lower bound on the
-/// distance from p to the boundary in any direction; when present the walk asks intersect() only
-/// for steps that reach past it (most steps deep inside a print never do).
+/// A closed boundary seen from inside: `intersect(origin, direction, tmax)` returns the first
+/// crossing at a distance > 0 (a crossing at the origin itself must be skipped: after an
+/// internal reflection the walk restarts on the boundary). A crossing beyond `tmax` may be
+/// returned or not (an infinite distance then says "none up to tmax"): the walk only needs to
+/// know whether the boundary comes before the flight's end, and a ray cast with a short tmax
+/// costs much less in a large mesh. Optionally `clearance(p)`, a lower bound on the distance
+/// from p to the boundary in any direction; when present the walk asks intersect() only for
+/// flights that reach past it (most flights deep inside a print never do).
 template <class B>
-concept TransportBoundary = requires(const B& b, const glm::dvec3& p, const glm::dvec3& d) {
-  { b.intersect(p, d) } -> std::convertible_to<BoundaryHit>;
+concept TransportBoundary = requires(const B& b, const glm::dvec3& p, const glm::dvec3& d,
+                                     double tmax) {
+  { b.intersect(p, d, tmax) } -> std::convertible_to<BoundaryHit>;
 };
 
 template <class B>
@@ -162,19 +166,16 @@ PathExit trace_path(const Medium& medium, const Boundary& boundary, glm::dvec3 p
   ++counters.paths;
 
   // `reach` is the distance to the boundary along `direction` when `exact`, else a lower bound
-  // (the clearance); `hit` is valid only when exact.
+  // (the clearance, or 0: unknown); `hit` is valid only when exact.
   BoundaryHit hit;
   double reach = 0.0;
   bool exact = false;
   auto locate_boundary = [&] {
-    if constexpr (BoundaryWithClearance<Boundary>) {
+    if constexpr (BoundaryWithClearance<Boundary>)
       reach = boundary.clearance(position);
-      exact = false;
-    } else {
-      hit = boundary.intersect(position, direction);
-      reach = hit.distance;
-      exact = true;
-    }
+    else
+      reach = 0.0;
+    exact = false;
   };
   locate_boundary();
 
@@ -185,16 +186,19 @@ PathExit trace_path(const Medium& medium, const Boundary& boundary, glm::dvec3 p
                             : sample_exponential(rng, exponential) * inv_majorant;
     if (t >= reach) {
       if (!exact) {
-        hit = boundary.intersect(position, direction);
-        reach = hit.distance;
-        exact = true;
-      }
-      if (t >= reach) {
-        if (!(reach < std::numeric_limits<double>::infinity())) {
+        hit = boundary.intersect(position, direction, t);
+        if (hit.distance < std::numeric_limits<double>::infinity()) {
+          reach = hit.distance;
+          exact = true;
+        } else if (!(t < std::numeric_limits<double>::infinity())) {
           // A flight that never meets the boundary (a vacuum and a direction along the faces).
           ++counters.truncated;
           return {0.0, -1, position, direction};
+        } else {
+          reach = t;  // no crossing up to the flight's end, and beyond it unknown: 0 after it
         }
+      }
+      if (exact && t >= reach) {
         // At the boundary: reflect with probability F, otherwise leave.
         position += reach * direction;
         ++counters.boundary_hits;
@@ -206,9 +210,8 @@ PathExit trace_path(const Medium& medium, const Boundary& boundary, glm::dvec3 p
           // reflect() keeps the length only up to rounding, and a path may reflect thousands
           // of times; boundary hits are rare next to collisions, so renormalising is cheap.
           direction = glm::normalize(direction);
-          hit = boundary.intersect(position, direction);
-          reach = hit.distance;
-          exact = true;
+          reach = 0.0;  // on the boundary: the next flight asks intersect()
+          exact = false;
           continue;
         }
         ++counters.exits;
@@ -246,42 +249,51 @@ PathExit trace_path(const Medium& medium, const Boundary& boundary, glm::dvec3 p
       // Big steps while the ball around the path is homogeneous and inside the boundary. After
       // a step the path is mid-flight on the sphere; flights are memoryless, so that is the
       // same state as the table walks' start, and another step may follow at once.
-      if (c.shells != nullptr) {
-        for (;;) {
-          const ScatteringCoefficients& here = medium.coefficients(position);
-          if (here.shells == nullptr) break;
-          const double clear =
-              std::min(medium.homogeneous_radius(position), boundary.clearance(position));
-          const int k = here.shells->pick(here.sigma_t * clear);
-          if (k < 0) break;
-          const ShellExit& step = here.shells->entry(k, rng.next_u64() >> 11);
-          ++counters.shell_steps;
-          counters.shell_collisions += step.collisions;
-          collisions += step.collisions;
-          // Place the crossing: at angle acos(cos_exit) from the direction, uniform azimuth.
-          const double cos_exit = double(step.cos_exit);
-          const glm::dvec3 e = rotate_direction(direction, cos_exit, rng.uniform());
-          glm::dvec3 tangent = direction - cos_exit * e;  // direction's part orthogonal to e
-          const double length = glm::length(tangent);
-          tangent = length > 1e-9 ? tangent / length : rotate_direction(e, 0.0, 0.0);  // poles
-          const glm::dvec3 binormal = glm::cross(e, tangent);
-          // The table holds floats; renormalise in double.
-          direction =
-              glm::normalize(double(step.exit_radial) * e + double(step.exit_tangent) * tangent +
-                             double(step.exit_binormal) * binormal);
-          position += (here.shells->radius(k) / here.sigma_t) * e;
-          if (step.collisions > 0) {
-            weight *= std::exp(double(step.collisions) * here.log_albedo);
-            if (weight < settings.roulette_weight) {
-              if (!(rng.uniform() * settings.roulette_weight < weight)) {
-                ++counters.terminated;
-                return {0.0, -1, position, direction};
-              }
-              weight = settings.roulette_weight;
+      // The homogeneous radius is asked first: it is cheaper than the clearance, and near the
+      // surface it alone rules a step out. A clearance found here at the path's final position
+      // serves the next flight too.
+      const ScatteringCoefficients* here = &c;  // the medium at `position`
+      bool located = false;
+      while (here->shells != nullptr) {
+        const double radius = medium.homogeneous_radius(position);
+        if (!(here->sigma_t * radius >= kShellMinRadius)) break;
+        const double clear = boundary.clearance(position);
+        const int k = here->shells->pick(here->sigma_t * std::min(radius, clear));
+        if (k < 0) {
+          reach = clear;
+          exact = false;
+          located = true;
+          break;
+        }
+        const ShellExit& step = here->shells->entry(k, rng.next_u64() >> 11);
+        ++counters.shell_steps;
+        counters.shell_collisions += step.collisions;
+        collisions += step.collisions;
+        // Place the crossing: at angle acos(cos_exit) from the direction, uniform azimuth.
+        const double cos_exit = double(step.cos_exit);
+        const glm::dvec3 e = rotate_direction(direction, cos_exit, rng.uniform());
+        glm::dvec3 tangent = direction - cos_exit * e;  // direction's part orthogonal to e
+        const double length = glm::length(tangent);
+        tangent = length > 1e-9 ? tangent / length : rotate_direction(e, 0.0, 0.0);  // poles
+        const glm::dvec3 binormal = glm::cross(e, tangent);
+        // The table holds floats; renormalise in double.
+        direction =
+            glm::normalize(double(step.exit_radial) * e + double(step.exit_tangent) * tangent +
+                           double(step.exit_binormal) * binormal);
+        position += (here->shells->radius(k) / here->sigma_t) * e;
+        if (step.collisions > 0) {
+          weight *= std::exp(double(step.collisions) * here->log_albedo);
+          if (weight < settings.roulette_weight) {
+            if (!(rng.uniform() * settings.roulette_weight < weight)) {
+              ++counters.terminated;
+              return {0.0, -1, position, direction};
             }
+            weight = settings.roulette_weight;
           }
         }
+        here = &medium.coefficients(position);
       }
+      if (located) continue;
     }
     locate_boundary();
   }
