@@ -13,6 +13,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "calibration/reflectance_mc.h"
 #include "core/color/color.h"
 #include "core/common/error.h"
 #include "formats/cmykw_table_io.h"
@@ -67,6 +68,9 @@ std::string rebuilt_command(const CalibrateOptions& o) {
              std::to_string(o.mixture_levels);
   if (o.reflectance_model != ReflectanceModel::ElekEq4)
     command += std::string(" --reflectance ") + reflectance_model_name(o.reflectance_model);
+  if (o.reflectance_model == ReflectanceModel::MonteCarlo && o.monte_carlo_curve.empty() &&
+      o.curve_spp != CalibrateOptions{}.curve_spp)
+    command += " --curve-spp " + std::to_string(o.curve_spp);
   if (!o.patches.empty()) command += " --patches " + shell_word(o.patches.generic_string());
   if (o.seed != 0) command += " --seed " + std::to_string(o.seed);
   if (!o.id.empty()) command += " --id " + shell_word(o.id);
@@ -177,8 +181,7 @@ ReflectanceCurve calibration_curve(const CalibrateOptions& options) {
   if (options.reflectance_model == ReflectanceModel::ElekEq4) return ReflectanceCurve::eq4();
   if (options.monte_carlo_curve.empty())
     throw Error(
-        "reflectance model 'monte-carlo' needs the tabulated R_mc curve, which this build does "
-        "not have yet; use 'elek2017-eq4'");
+        "reflectance model 'monte-carlo' needs the tabulated R_mc curve (calibrate traces it)");
   return ReflectanceCurve::from_table(options.monte_carlo_curve);
 }
 
@@ -288,7 +291,39 @@ CalibrationResult calibrate(const CalibrateOptions& options, Interrupter& interr
                       ": is the base profile itself; a calibration writes a new profile that "
                       "inherits it");
 
-  const ReflectanceCurve curve = calibration_curve(options);
+  // R_mc, traced with the base's optics unless given: one g and index for every material.
+  MonteCarloCurve traced;
+  CalibrateOptions with_curve = options;
+  if (options.reflectance_model == ReflectanceModel::MonteCarlo &&
+      options.monte_carlo_curve.empty()) {
+    MonteCarloCurveOptions curve_options;
+    curve_options.g = profile.material(MaterialRole::White).g.x;
+    for (MaterialRole role : kMixingRoles)
+      for (int c = 0; c < 3; ++c)
+        if (profile.material(role).g[c] != curve_options.g)
+          throw Error(
+              "calibrate: the Monte Carlo curve is traced for one Henyey-Greenstein g, "
+              "but " +
+              std::string(role_name(role)) + " has g " +
+              std::to_string(profile.material(role).g[c]) + " and white " +
+              std::to_string(curve_options.g));
+    curve_options.index_of_refraction = profile.index_of_refraction;
+    curve_options.spp = options.curve_spp;
+    curve_options.seed = options.seed;
+    traced = monte_carlo_reflectance_curve(curve_options, interrupter);
+    for (size_t i = 0; i < traced.albedo.size(); ++i)
+      with_curve.monte_carlo_curve.emplace_back(traced.albedo[i], traced.reflectance[i]);
+    if (log) {
+      char line[200];
+      std::snprintf(line, sizeof line,
+                    "R_mc: %zu albedos, semi-infinite slab, g %.3g, n %.3g, %llu paths each, "
+                    "%.1f s\n",
+                    traced.albedo.size(), curve_options.g, curve_options.index_of_refraction,
+                    static_cast<unsigned long long>(traced.spp), traced.seconds);
+      *log << line;
+    }
+  }
+  const ReflectanceCurve curve = calibration_curve(with_curve);
   const auto patches = options.patches.empty() ? std::map<MaterialRole, std::array<int, 3>>{}
                                                : read_patch_colors(options.patches, profile);
 
@@ -339,6 +374,16 @@ CalibrationResult calibrate(const CalibrateOptions& options, Interrupter& interr
   const std::string comment = "RGB -> CMYKW table of profile " + id + "\n" + command;
   write_atomically(result.table_path,
                    [&](const fs::path& path) { write_cmykw_table(result.table, path, comment); });
+  const std::string curve_relative = stem + ".data/reflectance_mc.tsv";
+  if (!traced.albedo.empty()) {
+    result.curve_path = out_dir / curve_relative;
+    const std::string curve_comment =
+        "R_mc(albedo) of profile " + id +
+        ": semi-infinite slab, light from all around, sensor at normal incidence\n" + command;
+    write_atomically(result.curve_path, [&](const fs::path& path) {
+      write_monte_carlo_curve(traced, path, curve_comment);
+    });
+  }
 
   nlohmann::ordered_json doc;
   doc["id"] = id;
@@ -364,6 +409,10 @@ CalibrationResult calibrate(const CalibrateOptions& options, Interrupter& interr
                                                ? std::string("DESIGN section 3")
                                                : "patches " + options.patches.filename().string()},
                         {"table_size", options.table_size}};
+  if (!traced.albedo.empty()) {
+    doc["calibration"]["reflectance_curve"] = curve_relative;
+    doc["calibration"]["curve_spp"] = traced.spp;
+  }
   const std::string text = compact_number_arrays(doc.dump(2)) + "\n";
   write_atomically(result.profile_path, [&](const fs::path& path) {
     std::ofstream out(path, std::ios::binary);

@@ -8,8 +8,8 @@
 //
 // The host wires it as
 //   unscatter calibrate [--base NAME|PATH] [--out PROFILE.json] [--table-size N]
-//       [--mixture-levels N] [--patches CSV] [--reflectance elek2017-eq4|monte-carlo] [--seed N]
-//       [--id ID] [--name TEXT]
+//       [--mixture-levels N] [--patches CSV] [--reflectance elek2017-eq4|monte-carlo]
+//       [--curve-spp N] [--seed N] [--id ID] [--name TEXT] [--threads N]
 // filling CalibrateOptions and calling calibrate_command().
 #include <array>
 #include <cstdint>
@@ -37,8 +37,11 @@ struct CalibrateOptions {
   std::filesystem::path out;
   std::vector<std::filesystem::path> profile_dirs;  ///< empty: default_profile_dirs()
   ReflectanceModel reflectance_model = ReflectanceModel::ElekEq4;
-  /// R_mc as (albedo, R) pairs; required when reflectance_model is MonteCarlo.
+  /// R_mc as (albedo, R) pairs for reflectance_model MonteCarlo; empty: traced here
+  /// (reflectance_mc.h, with the base's g and index of refraction) and written beside the table.
   std::vector<std::pair<double, double>> monte_carlo_curve;
+  /// Sensor paths per node when R_mc is traced here (--curve-spp).
+  std::uint64_t curve_spp = std::uint64_t(1) << 18;
   int mixture_levels = 14;  ///< C, M, Y, K levels of the mixture grid
   int table_size = 33;      ///< nodes per axis of the RGB -> CMYKW table
   /// Optional CSV of measured thick-patch colours, "material,R,G,B" (8-bit sRGB; material is a
@@ -56,6 +59,8 @@ struct CalibrateOptions {
 struct CalibrationResult {
   std::filesystem::path profile_path;  ///< the child profile JSON written
   std::filesystem::path table_path;    ///< its table file (in "<stem>.data/" beside it)
+  /// The traced R_mc ("<stem>.data/reflectance_mc.tsv"); empty unless traced here.
+  std::filesystem::path curve_path;
   /// Display colour used and albedo found per mixing material, in Cmykw order.
   std::array<std::array<int, 3>, kMixingMaterials> display_srgb{};
   std::array<glm::dvec3, kMixingMaterials> albedo{};
@@ -68,7 +73,8 @@ const char* reflectance_model_name(ReflectanceModel model);
 /// Parses a profile spelling of a reflectance model; throws Error for anything else.
 ReflectanceModel parse_reflectance_model(const std::string& name);
 
-/// The curve the options ask for: Eq. 4, or the tabulated R_mc (Error when it is missing).
+/// The curve the options ask for: Eq. 4, or the given R_mc table (Error when it is missing;
+/// calibrate() traces one first when none is given).
 ReflectanceCurve calibration_curve(const CalibrateOptions& options);
 
 /// Albedo per channel whose thick-slab reflectance is the linearized display colour, each

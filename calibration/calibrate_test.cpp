@@ -12,6 +12,7 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include "calibration/reflectance_mc.h"
 #include "core/color/color.h"
 #include "core/common/error.h"
 #include "formats/cmykw_table_io.h"
@@ -100,10 +101,20 @@ TEST(Calibrate, ReducedRunReproducesTheShippedJ750) {
   options.out = tmp.path / "j750.json";
   options.table_size = 17;  // every other node of the shipped 33
   options.mixture_levels = shipped.mixture_levels;
+  options.reflectance_model = ReflectanceModel::MonteCarlo;
   options.name = "Stratasys J750 (reference)";
   std::ostringstream log;
   ASSERT_EQ(calibrate_command(options, log), 0);
   EXPECT_NE(log.str().find("wrote"), std::string::npos) << log.str();
+  EXPECT_NE(log.str().find("R_mc: 25 albedos"), std::string::npos) << log.str();
+
+  // The traced R_mc is the shipped one, number for number (the comment names another --out).
+  const MonteCarloCurve traced =
+      read_monte_carlo_curve(tmp.path / "j750.data" / "reflectance_mc.tsv");
+  const MonteCarloCurve shipped_curve =
+      read_monte_carlo_curve(shipped_dir() / "j750.data" / "reflectance_mc.tsv");
+  EXPECT_EQ(traced.albedo, shipped_curve.albedo);
+  EXPECT_EQ(traced.reflectance, shipped_curve.reflectance);
 
   const PrinterProfile reduced = load_profile(options.out, {shipped_dir()}, ProfileUse::Print);
   EXPECT_EQ(reduced.id, "j750");
@@ -119,7 +130,10 @@ TEST(Calibrate, ReducedRunReproducesTheShippedJ750) {
 
   // Common nodes: reduced (r, g, b) = shipped (2r, 2g, 2b). Each table is fitted to its own
   // cells, so nodes agree roughly, not exactly; what they show must agree closely.
-  const CmykwMixture model(reduced, ReflectanceCurve::eq4());
+  std::vector<std::pair<double, double>> table;
+  for (size_t i = 0; i < traced.albedo.size(); ++i)
+    table.emplace_back(traced.albedo[i], traced.reflectance[i]);
+  const CmykwMixture model(reduced, ReflectanceCurve::from_table(table));
   const size_t n = 17, N = 33;
   double max_fraction = 0.0, sum_fraction = 0.0, max_colour = 0.0, sum_colour = 0.0;
   for (size_t b = 0; b < n; ++b)
@@ -150,7 +164,7 @@ TEST(Calibrate, ReducedRunReproducesTheShippedJ750) {
 TEST(Calibrate, ShippedJ750RecordsHowItWasMade) {
   const nlohmann::json doc = nlohmann::json::parse(read_file(shipped_dir() / "j750.json"));
   EXPECT_EQ(doc.at("inherits"), "polyjet-base");
-  EXPECT_EQ(doc.at("mapping").at("reflectance_model"), "elek2017-eq4");
+  EXPECT_EQ(doc.at("mapping").at("reflectance_model"), "monte-carlo");
   EXPECT_EQ(doc.at("mapping").at("table"), "j750.data/cmykw_table.tsv");
   const nlohmann::json& calibration = doc.at("calibration");
   const std::string command = calibration.at("command");
@@ -161,6 +175,11 @@ TEST(Calibrate, ShippedJ750RecordsHowItWasMade) {
   EXPECT_NE(command.find("--table-size " + std::to_string(size)), std::string::npos);
   EXPECT_NE(command.find("--mixture-levels " + std::to_string(levels)), std::string::npos);
   EXPECT_EQ(calibration.at("seed"), 0);
+  EXPECT_NE(command.find("--reflectance monte-carlo"), std::string::npos);
+  EXPECT_EQ(calibration.at("reflectance_curve"), "j750.data/reflectance_mc.tsv");
+  EXPECT_EQ(calibration.at("curve_spp"), CalibrateOptions{}.curve_spp);
+  EXPECT_EQ(read_monte_carlo_curve(shipped_dir() / "j750.data" / "reflectance_mc.tsv").albedo,
+            monte_carlo_curve_albedos());
   EXPECT_EQ(read_cmykw_table(shipped_dir() / "j750.data" / "cmykw_table.tsv").size, size);
   // Small enough to ship in the repository.
   EXPECT_LT(fs::file_size(shipped_dir() / "j750.data" / "cmykw_table.tsv"), 1500000u);

@@ -440,6 +440,15 @@ int main(int argc, char** argv) {
                             "Measured patch colours, CSV of material,R,G,B (8-bit sRGB)");
   calibrate_app->add_option("--reflectance", reflectance, "elek2017-eq4 or monte-carlo")
       ->capture_default_str();
+  calibrate_app
+      ->add_option("--curve-spp", calibrate_options.curve_spp,
+                   "Paths per albedo when tracing the Monte Carlo curve R_mc")
+      ->capture_default_str()
+      ->check(CLI::Range(std::uint64_t(2), std::uint64_t(1) << 30));
+  int calibrate_threads = 0;
+  calibrate_app->add_option("--threads", calibrate_threads, "Worker threads (0: all cores)")
+      ->capture_default_str()
+      ->check(CLI::NonNegativeNumber);
   calibrate_app->add_option(
       "--id", calibrate_options.id,
       "Id of the new profile (default: stem of --out, else <base id>-calibrated)");
@@ -544,7 +553,14 @@ int main(int argc, char** argv) {
     if (profiles_app->parsed()) return run_profiles();
     if (calibrate_app->parsed()) {
       calibrate_options.reflectance_model = parse_reflectance_model(reflectance);
-      return calibrate_command(calibrate_options, std::cerr);
+      std::unique_ptr<tbb::global_control> limit;
+      if (calibrate_threads > 0)
+        limit = std::make_unique<tbb::global_control>(tbb::global_control::max_allowed_parallelism,
+                                                      size_t(calibrate_threads));
+      CliProgress progress;
+      CancellableProgress interrupter(progress);
+      std::signal(SIGINT, host_on_sigint);
+      return calibrate_command(calibrate_options, std::cerr, interrupter);
     }
     if (slab_app->parsed()) {
       std::unique_ptr<tbb::global_control> limit;

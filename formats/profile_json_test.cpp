@@ -869,7 +869,7 @@ TEST(ProfileShow, ShippedJ750) {
             (std::pair<std::string, std::string>{"14", "j750.json"}));
   const std::string text = describe_resolved_profile(r);
   EXPECT_NE(text.find("solution voxel = 0.0846667 mm"), std::string::npos) << text;
-  EXPECT_NE(text.find("(33^3 nodes, elek2017-eq4, 14 mixture levels)"), std::string::npos) << text;
+  EXPECT_NE(text.find("(33^3 nodes, monte-carlo, 14 mixture levels)"), std::string::npos) << text;
 
   // A base shows too, saying why it cannot print.
   const ResolvedProfile base = resolve_profile(dir / "polyjet-base.json", {dir});

@@ -10,6 +10,7 @@
 #include <gtest/gtest.h>
 #include <tbb/global_control.h>
 
+#include "calibration/reflectance_mc.h"
 #include "core/color/color.h"
 #include "core/common/error.h"
 #include "formats/profile_json.h"
@@ -119,7 +120,18 @@ TEST(ReflectanceCurveTable, RejectsBadTables) {
 // Mixture model
 
 // The reference optical parameters of DESIGN section 3, without any file.
-PrinterProfile reference_profile() {
+// The R_mc curve the shipped j750 was calibrated with (calibration/reflectance_mc.h).
+ReflectanceCurve shipped_curve() {
+  const MonteCarloCurve curve = read_monte_carlo_curve(
+      testing::source_dir() / "driver" / "profiles" / "j750.data" / "reflectance_mc.tsv");
+  std::vector<std::pair<double, double>> table;
+  for (size_t i = 0; i < curve.albedo.size(); ++i)
+    table.emplace_back(curve.albedo[i], curve.reflectance[i]);
+  return ReflectanceCurve::from_table(table);
+}
+
+// The DESIGN section 3 materials with albedos inverted from R (Eq. 4 unless given).
+PrinterProfile reference_profile(const ReflectanceCurve& R = ReflectanceCurve::eq4()) {
   PrinterProfile p;
   p.id = "test";
   struct Row {
@@ -130,7 +142,6 @@ PrinterProfile reference_profile() {
       {MaterialRole::Cyan, {0, 90, 158}},     {MaterialRole::Magenta, {166, 33, 98}},
       {MaterialRole::Yellow, {200, 189, 3}},  {MaterialRole::Black, {26, 26, 29}},
       {MaterialRole::White, {240, 240, 240}}, {MaterialRole::Clear, {255, 255, 255}}};
-  const ReflectanceCurve R = ReflectanceCurve::eq4();
   for (const Row& row : rows) {
     Material m;
     m.role = row.role;
@@ -283,9 +294,10 @@ std::vector<std::array<double, kMixingMaterials>> random_mixtures(Draw draw, int
   return out;
 }
 
-RoundTripStats round_trip(const PrinterProfile& p, const CmykwTable& table,
+RoundTripStats round_trip(const PrinterProfile& p, const ReflectanceCurve& curve,
+                          const CmykwTable& table,
                           const std::vector<std::array<double, kMixingMaterials>>& mixtures) {
-  const CmykwMixture model(p, ReflectanceCurve::eq4());
+  const CmykwMixture model(p, curve);
   RoundTripStats stats;
   for (const auto& f : mixtures) {
     const glm::dvec3 rgb = model.predict_linear_rgb(f);
@@ -324,14 +336,15 @@ std::string describe(const char* what, const RoundTripStats& s) {
 // it and trilinear interpolation of fractions mixes a little of the materials the boundary
 // lacks into the answer: the hardest case (measured max 1.994 with the shipped table), held to
 // the same 2.
-void check_acceptance(const PrinterProfile& p, const CmykwTable& table, const char* which) {
+void check_acceptance(const PrinterProfile& p, const ReflectanceCurve& curve,
+                      const CmykwTable& table, const char* which) {
   std::vector<std::array<double, kMixingMaterials>> inside =
       random_mixtures(Draw::Uniform, 1000, 1);
   const auto light = random_mixtures(Draw::Light, 1000, 2);
   inside.insert(inside.end(), light.begin(), light.end());
-  const RoundTripStats interior = round_trip(p, table, inside);
-  const RoundTripStats pure = round_trip(p, table, pure_materials());
-  const RoundTripStats faces = round_trip(p, table, random_mixtures(Draw::Face, 1000, 3));
+  const RoundTripStats interior = round_trip(p, curve, table, inside);
+  const RoundTripStats pure = round_trip(p, curve, table, pure_materials());
+  const RoundTripStats faces = round_trip(p, curve, table, random_mixtures(Draw::Face, 1000, 3));
   std::printf("[ %s ] %s\n[ %s ] %s\n[ %s ] %s\n", which, describe("2000 inside", interior).c_str(),
               which, describe("5 pure materials", pure).c_str(), which,
               describe("1000 on faces", faces).c_str());
@@ -345,13 +358,14 @@ TEST(CmykwTableAcceptance, ShippedJ750TableRoundTripsInGamutColours) {
   const auto path = testing::source_dir() / "driver" / "profiles" / "j750.json";
   const PrinterProfile p =
       load_profile(path, {testing::source_dir() / "driver" / "profiles"}, ProfileUse::Print);
-  ASSERT_EQ(p.reflectance_model, ReflectanceModel::ElekEq4);
-  check_acceptance(p, p.cmykw, "shipped j750");
+  ASSERT_EQ(p.reflectance_model, ReflectanceModel::MonteCarlo);
+  check_acceptance(p, shipped_curve(), p.cmykw, "shipped j750");
 }
 
 TEST(CmykwTableAcceptance, TableBuiltHereRoundTripsInGamutColours) {
-  const PrinterProfile p = reference_profile();
-  const CmykwTable table = build_cmykw_table(p, ReflectanceCurve::eq4(), 14, 33);
+  const ReflectanceCurve curve = shipped_curve();
+  const PrinterProfile p = reference_profile(curve);
+  const CmykwTable table = build_cmykw_table(p, curve, 14, 33);
   ASSERT_EQ(table.size, 33);
   ASSERT_EQ(table.nodes.size(), 33u * 33u * 33u);
   for (const Cmykw& node : table.nodes) {
@@ -362,7 +376,7 @@ TEST(CmykwTableAcceptance, TableBuiltHereRoundTripsInGamutColours) {
     }
     ASSERT_NEAR(sum, 1.0, 1e-5);
   }
-  check_acceptance(p, table, "built here");
+  check_acceptance(p, curve, table, "built here");
 
   // The shipped table is what this code builds from the shipped profile (to the file's five
   // decimals): a change to the builder must come with a regenerated j750 table

@@ -69,8 +69,9 @@ glm::dvec3 object_mean(const PreviewImage& image, size_t* pixels = nullptr) {
 // The Duck at 20 mm, 96 px, 4 paths: the print stands out from the background, and its pixels
 // have the texture's colours. Two references, both compared in sRGB per channel:
 //  - without highlights, the colour the direct mode prints, averaged over the surface by area:
-//    within 0.15 (the printed yellow cannot reach the texture's zero blue: 0.14 here, the
-//    CMYKW gamut);
+//    within 0.2 (the printed yellow cannot reach the texture's zero blue: the CMYKW gamut, and
+//    light from the white core through the 0.1 mm shell of an uncompensated print, the wash-out
+//    compensation exists for; 0.156 in blue with the Monte Carlo calibrated white, 0.14 before);
 //  - with highlights (the white environment mirrored with the Fresnel reflectance, which
 //    brightens every channel), the mean of the texture's texels: within 0.25, a quarter of full
 //    scale. (Within 25 % of each channel's value fails on blue: the texel mean's blue, 0.27, is
@@ -136,7 +137,7 @@ TEST_F(DuckPreview, LooksLikeItsTexture) {
   const glm::dvec3 matte_srgb = linear_to_srgb(glm::clamp(matte, 0.0, 1.0));
   const glm::dvec3 shiny_srgb = linear_to_srgb(glm::clamp(shiny, 0.0, 1.0));
   for (int c = 0; c < 3; ++c) {
-    EXPECT_NEAR(matte_srgb[c], surface_srgb[c], 0.15)
+    EXPECT_NEAR(matte_srgb[c], surface_srgb[c], 0.2)
         << "channel " << c << ": preview without highlights " << matte_srgb[c] << ", surface "
         << surface_srgb[c];
     EXPECT_NEAR(shiny_srgb[c], texture_srgb[c], 0.25)
