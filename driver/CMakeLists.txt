@@ -23,7 +23,8 @@ set_target_properties(unscatter_j750_driver PROPERTIES
   LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib/unscatter/drivers)
 target_link_options(unscatter_j750_driver PRIVATE -Wl,--exclude-libs,ALL -Wl,--no-undefined)
 
-add_executable(unscatter main.cpp cli_progress.cpp driver_loader.cpp demo_model.cpp)
+add_executable(unscatter main.cpp cli_progress.cpp driver_loader.cpp demo_model.cpp
+                         prediction_report.cpp)
 unscatter_target(unscatter)
 target_link_libraries(unscatter PRIVATE unscatter_abi unscatter_calibration unscatter_formats
                                         unscatter_core CLI11::CLI11 ${CMAKE_DL_LIBS})

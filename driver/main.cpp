@@ -10,6 +10,7 @@
 #include <iostream>
 #include <memory>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <sstream>
 #include <thread>
 
@@ -20,9 +21,11 @@
 #include "core/predict/material_grid.h"
 #include "core/predict/preview.h"
 #include "core/predict/slab_cli.h"
+#include "core/predict/surface_prediction.h"
 #include "driver/cli_progress.h"
 #include "driver/demo_model.h"
 #include "driver/driver_loader.h"
+#include "driver/prediction_report.h"
 #include "formats/mesh_io.h"
 #include "formats/png_image.h"
 #include "formats/profile_json.h"
@@ -210,17 +213,39 @@ int run_print(const PrintArgs& args, const HostOptions& host, const std::string&
   return 0;
 }
 
-struct PreviewArgs {
-  std::string input;  // a model file or a job folder
-  std::string out;
+// What `preview` and `predict` share: the model (or a job folder) and how it is placed.
+struct ModelJobArgs {
+  std::string input;    // a model file or a job folder
   std::string profile;  // empty: the job's profile, else j750
   std::string units;
   double size_mm = 0.0;
   std::string up = "y";
   bool allow_open = false;
-  PreviewOptions render;
   int threads = 0;
   bool quiet = false;
+};
+
+struct PreviewArgs {
+  ModelJobArgs job;
+  std::string out;
+  PreviewOptions render;
+};
+
+struct PredictArgs {
+  ModelJobArgs job;
+  std::string out;
+  SurfacePredictionOptions predict;
+  bool force = false;
+};
+
+// A model job made ready for the predictor: the direct-mode job, its material grid and its
+// coat boundary.
+struct PredictableJob {
+  std::filesystem::path model;
+  PrinterProfile profile;
+  PreparedJob job;
+  std::optional<MaterialGrid> medium;
+  std::optional<Boundary> boundary;
 };
 
 // The host's progress bar, cancelled by Ctrl-C.
@@ -238,10 +263,11 @@ class CancellableProgress : public Interrupter {
   CliProgress& progress_;
 };
 
-// `unscatter preview`: redoes the job of a model (direct mode, as `print` would with the same
-// placement options) or of a job folder (the model and longest object side its job.json
-// records; --up and --units must then match the print's), then renders it (core/predict/preview.h).
-int run_preview(PreviewArgs args) {
+// Redoes the job of a model (direct mode, as `print` would with the same placement options) or
+// of a job folder (the model and longest object side its job.json records; --up and --units
+// must then match the print's), and builds what the predictor walks through.
+PredictableJob prepare_predictable_job(ModelJobArgs args, Interrupter& interrupter,
+                                       Diagnostics& diagnostics) {
   std::filesystem::path model = args.input;
   if (std::filesystem::is_directory(model)) {
     const std::filesystem::path manifest_path = model / "job.json";
@@ -286,24 +312,50 @@ int run_preview(PreviewArgs args) {
     throw InputError("--up: '" + args.up + "' is not one of x, y, z");
   settings.allow_open = args.allow_open;
 
-  std::unique_ptr<tbb::global_control> limit;
-  if (args.threads > 0)
-    limit = std::make_unique<tbb::global_control>(tbb::global_control::max_allowed_parallelism,
-                                                  size_t(args.threads));
-  CliProgress progress(args.quiet);
-  CancellableProgress interrupter(progress);
-  std::signal(SIGINT, host_on_sigint);
-  Diagnostics diagnostics([&](const std::string& message) {
-    progress.clear_line();
-    std::fprintf(stderr, "warning: %s\n", message.c_str());
-  });
+  PredictableJob out;
+  out.model = model;
+  out.profile = profile;
   Scene scene = load_mesh(model, diagnostics);
-  const PreparedJob job =
-      prepare_job(std::move(scene), profile, settings, interrupter, diagnostics);
-  const MaterialGrid medium = build_material_grid(job, profile, interrupter);
-  const Boundary boundary = build_boundary(job, profile, interrupter);
+  out.job = prepare_job(std::move(scene), profile, settings, interrupter, diagnostics);
+  out.medium.emplace(build_material_grid(out.job, profile, interrupter));
+  out.boundary.emplace(build_boundary(out.job, profile, interrupter));
+  return out;
+}
+
+// Caps TBB at --threads N (0: all cores) for as long as it lives.
+std::unique_ptr<tbb::global_control> limit_threads(int threads) {
+  if (threads <= 0) return nullptr;
+  return std::make_unique<tbb::global_control>(tbb::global_control::max_allowed_parallelism,
+                                               size_t(threads));
+}
+
+// The terminal side of a model-job command: the --threads cap, the progress bar (Ctrl-C
+// cancels) and warnings on stderr, for as long as it lives.
+struct ModelJobConsole {
+  explicit ModelJobConsole(const ModelJobArgs& args)
+      : limit(limit_threads(args.threads)),
+        progress(args.quiet),
+        interrupter(progress),
+        diagnostics([this](const std::string& message) {
+          progress.clear_line();
+          std::fprintf(stderr, "warning: %s\n", message.c_str());
+        }) {
+    std::signal(SIGINT, host_on_sigint);
+  }
+  std::unique_ptr<tbb::global_control> limit;
+  CliProgress progress;
+  CancellableProgress interrupter;
+  Diagnostics diagnostics;
+};
+
+// `unscatter preview`: renders a model job (core/predict/preview.h) to an sRGB PNG.
+int run_preview(const PreviewArgs& args) {
+  ModelJobConsole console(args.job);
+  CliProgress& progress = console.progress;
+  const PredictableJob p =
+      prepare_predictable_job(args.job, console.interrupter, console.diagnostics);
   const PreviewImage image =
-      render_preview(job, medium, boundary, profile, args.render, interrupter);
+      render_preview(p.job, *p.medium, *p.boundary, p.profile, args.render, console.interrupter);
 
   RgbImage png;
   png.width = image.width;
@@ -317,11 +369,40 @@ int run_preview(PreviewArgs args) {
           png.pixels.begin() + std::ptrdiff_t((size_t(y) * size_t(png.width) + size_t(x)) * 3));
     }
   write_png(args.out, png);
-  if (!args.quiet) {
+  if (!args.job.quiet) {
     progress.clear_line();
     std::fprintf(stderr, "wrote %s: %d x %d px, %llu paths per pixel and channel, %.1f s\n",
                  args.out.c_str(), png.width, png.height,
                  static_cast<unsigned long long>(args.render.paths), image.seconds);
+  }
+  return 0;
+}
+
+// `unscatter predict`: predicts every surface sample of a model job and writes the report of
+// driver/prediction_report.h.
+int run_predict(const PredictArgs& args) {
+  if (std::filesystem::exists(args.out) && !args.force)
+    throw OutputError(args.out + ": already exists (use --force to replace it)");
+  ModelJobConsole console(args.job);
+  CliProgress& progress = console.progress;
+  const PredictableJob p =
+      prepare_predictable_job(args.job, console.interrupter, console.diagnostics);
+  const SurfacePrediction prediction = predict_surface_samples(
+      p.job.grid, *p.medium, *p.boundary, p.profile, args.predict, console.interrupter);
+  const nlohmann::json job = {
+      {"model", p.model.generic_string()},
+      {"profile", p.profile.id},
+      {"mode", "direct"},
+      {"object_mm", {p.job.object_size_mm.x, p.job.object_size_mm.y, p.job.object_size_mm.z}}};
+  write_prediction_report(args.out, p.job.grid, prediction, args.predict, job, args.force);
+  if (!args.job.quiet) {
+    const PredictionSummary s = summarize_prediction(p.job.grid, prediction);
+    progress.clear_line();
+    std::fprintf(stderr,
+                 "wrote %s: %zu surface samples, %llu paths per sample and channel, %.1f s; "
+                 "CIEDE2000 target vs predicted: mean %.2f, 95%% %.2f, max %.2f\n",
+                 args.out.c_str(), s.samples, static_cast<unsigned long long>(args.predict.spp),
+                 prediction.seconds, s.mean_delta_e, s.p95_delta_e, s.max_delta_e);
   }
   return 0;
 }
@@ -476,25 +557,31 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   slab_app->add_flag("--json", slab_args.json, "Print one JSON object");
 
+  // The options of a model job, shared by `preview` and `predict`.
+  const auto add_model_job_options = [](CLI::App* sub, ModelJobArgs& job) {
+    sub->add_option("input", job.input,
+                    "Model file (.glb, .gltf, .obj) or a job folder written by `print`")
+        ->required();
+    sub->add_option("--profile", job.profile,
+                    "Printer profile name or JSON path (default: the job's, else j750)");
+    sub->add_option("--units", job.units,
+                    "Model units: mm, cm, m, in (default mm; glTF is metres unless given)");
+    sub->add_option("--size-mm", job.size_mm,
+                    "Scale uniformly: longest side in mm (default for a job folder: its object "
+                    "size)");
+    sub->add_option("--up", job.up, "Model axis that points up: x, y, z")->capture_default_str();
+    sub->add_flag("--allow-open", job.allow_open, "Accept meshes that are not closed");
+    sub->add_option("--threads", job.threads, "Worker threads (0: all cores)")
+        ->capture_default_str()
+        ->check(CLI::NonNegativeNumber);
+    sub->add_flag("--quiet", job.quiet, "No progress output");
+  };
+
   PreviewArgs preview_args;
   CLI::App* preview_app = app.add_subcommand(
       "preview", "Render the predicted print (direct mode) under white light to a PNG");
-  preview_app
-      ->add_option("input", preview_args.input,
-                   "Model file (.glb, .gltf, .obj) or a job folder written by `print`")
-      ->required();
+  add_model_job_options(preview_app, preview_args.job);
   preview_app->add_option("--out", preview_args.out, "PNG file to write")->required();
-  preview_app->add_option("--profile", preview_args.profile,
-                          "Printer profile name or JSON path (default: the job's, else j750)");
-  preview_app->add_option("--units", preview_args.units,
-                          "Model units: mm, cm, m, in (default mm; glTF is metres unless given)");
-  preview_app->add_option("--size-mm", preview_args.size_mm,
-                          "Scale uniformly: longest side in mm (default for a job folder: its "
-                          "object size)");
-  preview_app->add_option("--up", preview_args.up, "Model axis that points up: x, y, z")
-      ->capture_default_str();
-  preview_app->add_flag("--allow-open", preview_args.allow_open,
-                        "Accept meshes that are not closed");
   preview_app->add_option("--width", preview_args.render.width, "Image width = height [px]")
       ->capture_default_str()
       ->check(CLI::Range(1, 16384));
@@ -512,9 +599,20 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   preview_app->add_option("--fov", preview_args.render.field_of_view_deg, "Field of view [deg]")
       ->capture_default_str();
-  preview_app->add_option("--threads", preview_args.threads, "Worker threads (0: all cores)")
+
+  PredictArgs predict_args;
+  CLI::App* predict_app = app.add_subcommand(
+      "predict",
+      "Predict every surface sample of the print (direct mode) under white light; write a report "
+      "of predicted against target colours");
+  add_model_job_options(predict_app, predict_args.job);
+  predict_app->add_option("--out", predict_args.out, "Report folder to write")->required();
+  predict_app->add_option("--spp", predict_args.predict.spp, "Paths per sample and channel")
+      ->capture_default_str()
+      ->check(CLI::Range(std::uint64_t(2), std::uint64_t(1) << 24));
+  predict_app->add_option("--seed", predict_args.predict.seed, "Random seed")
       ->capture_default_str();
-  preview_app->add_flag("--quiet", preview_args.quiet, "No progress output");
+  predict_app->add_flag("--force", predict_args.force, "Replace an existing report folder");
 
   std::string demo_folder;
   CLI::App* demo = app.add_subcommand(
@@ -570,6 +668,7 @@ int main(int argc, char** argv) {
       return run_slab_command(slab_args, std::cout);
     }
     if (preview_app->parsed()) return run_preview(preview_args);
+    if (predict_app->parsed()) return run_predict(predict_args);
     if (demo->parsed()) {
       std::printf("%s\n", write_demo_model(demo_folder).string().c_str());
       return 0;
