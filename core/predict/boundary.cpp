@@ -65,23 +65,27 @@ struct Boundary::Impl {
     return double(openvdb::tools::BoxSampler::sample(accessor, index));
   }
 
-  // The distance field's bound: coat - sdf(p) - one voxel (a margin for the field's error and
-  // for the mesh's chords), sdf trilinear as BoxSampler samples it.
+  // The distance field's bound on the distance to the boundary: coat - sdf(p) - one voxel, a
+  // margin for the field's error (OpenVDB's interior distances drift by up to a voxel) and
+  // the mesh's chords, sdf trilinear as BoxSampler samples it.
   double field_bound(double sdf_value) const { return coat_mm - sdf_value - voxel_mm; }
 
-  // Clearance field: the field bound's minimum over each cell of the distance field's lattice
-  // (the cube between eight voxel centres, where the trilinear sdf is at most its largest
-  // corner), in units of kFieldUnitMm. Held in blocks of 8^3 cells like the tree's leaves;
-  // a block whose cells all share one value (far from the band's leaves) is stored as it.
+  // Clearance field: field_bound() at the distance field's lattice points, interpolated
+  // trilinearly like the field itself (a weighted mean of lower bounds at the corners bounds
+  // coat - sdf(p) - margin from below), in units of kFieldUnitMm rounded down. Held in blocks
+  // of 8^3 cells like the tree's leaves, each with the 9^3 lattice points its cells touch; a
+  // block whose cells all lie in constant tiles of the tree (far from the band) is stored as
+  // one value, the bound at the largest of those tiles.
   static constexpr double kFieldUnitMm = 1e-4;
   static constexpr uint32_t kUniformBlock = 0x80000000u;
+  static constexpr size_t kBlockPoints = 9 * 9 * 9;
   bool has_field = false;
   glm::dvec3 field_origin{0.0};  // world position of the first cell's lower corner
   double inv_voxel = 0.0;
   glm::ivec3 field_blocks{0};
   glm::dvec3 field_extent{0.0};         // cells, as doubles
   std::vector<uint32_t> field_entries;  // per block: kUniformBlock | units, or pool index
-  std::vector<uint16_t> field_pool;     // 512 cells per dense block, x fastest
+  std::vector<uint16_t> field_pool;     // kBlockPoints per dense block, x fastest
 
   double field_clearance(const glm::dvec3& point_mm) const {
     const glm::dvec3 f = (point_mm - field_origin) * inv_voxel;
@@ -94,8 +98,13 @@ struct Boundary::Impl {
                           size_t(field_blocks.x) +
                       size_t(i >> 3)];
     if (entry & kUniformBlock) return double(entry & ~kUniformBlock) * kFieldUnitMm;
-    const size_t cell = (size_t(k & 7) * 8 + size_t(j & 7)) * 8 + size_t(i & 7);
-    return double(field_pool[size_t(entry) * 512 + cell]) * kFieldUnitMm;
+    const uint16_t* v = &field_pool[size_t(entry) * kBlockPoints +
+                                    (size_t(k & 7) * 9 + size_t(j & 7)) * 9 + size_t(i & 7)];
+    const double x = f.x - double(i), y = f.y - double(j), z = f.z - double(k);
+    auto lerp = [](double a, double b, double t) { return a + (b - a) * t; };
+    const double c00 = lerp(v[0], v[1], x), c10 = lerp(v[9], v[10], x);
+    const double c01 = lerp(v[81], v[82], x), c11 = lerp(v[90], v[91], x);
+    return lerp(lerp(c00, c10, y), lerp(c01, c11, y), z) * kFieldUnitMm;
   }
 
   void build_clearance_field(size_t max_blocks);
@@ -291,9 +300,9 @@ void Boundary::Impl::build_clearance_field(size_t max_blocks) {
   if (count > max_blocks) return;  // a print this large samples the field itself
 
   const double unit = kFieldUnitMm;
-  auto units = [&](float sdf_max) {
+  auto units = [&](float sdf_value) {
     // Rounded down, so the field never promises more than the bound.
-    const double bound = field_bound(double(sdf_max));
+    const double bound = field_bound(double(sdf_value));
     return bound <= 0.0 ? uint32_t(0) : uint32_t(std::min(65535.0, std::floor(bound / unit)));
   };
   auto block_origin = [&](size_t b) {
@@ -303,47 +312,37 @@ void Boundary::Impl::build_clearance_field(size_t max_blocks) {
   };
   // Pass 1: a block is uniform when neither it nor its seven upper neighbours (which hold its
   // cells' upper corners) is a leaf: the tree is then constant over each of the eight 8^3
-  // regions, and their largest value bounds every cell.
+  // regions, and the least of their bounds holds for every cell.
   std::vector<uint32_t> entries(count);
   std::vector<uint8_t> dense(count);
   tbb::parallel_for(size_t(0), count, [&](size_t b) {
     const SdfAccessor accessor(sdf->tree());
     const openvdb::Coord origin = block_origin(b);
-    float top = -std::numeric_limits<float>::infinity();
+    uint32_t lowest = 0xFFFFu;
     bool leaf = false;
     for (int c = 0; c < 8 && !leaf; ++c) {
       const openvdb::Coord corner = origin + openvdb::Coord(8 * (c & 1), 4 * (c & 2), 2 * (c & 4));
       leaf = accessor.probeConstLeaf(corner) != nullptr;
-      top = std::max(top, accessor.getValue(corner));
+      lowest = std::min(lowest, units(accessor.getValue(corner)));
     }
     dense[b] = leaf;
-    if (!leaf) entries[b] = kUniformBlock | units(top);
+    if (!leaf) entries[b] = kUniformBlock | lowest;
   });
   uint32_t dense_count = 0;
   for (size_t b = 0; b < count; ++b)
     if (dense[b]) entries[b] = dense_count++;
-  // Pass 2: each dense block's cells from the tree's values at their eight corners.
-  field_pool.assign(size_t(dense_count) * 512, 0);
+  // Pass 2: each dense block's 9^3 lattice points from the tree's values there.
+  field_pool.assign(size_t(dense_count) * kBlockPoints, 0);
   tbb::parallel_for(size_t(0), count, [&](size_t b) {
     if (!dense[b]) return;
     const SdfAccessor accessor(sdf->tree());
     const openvdb::Coord origin = block_origin(b);
-    // The 9^3 lattice values the block's cells touch, then each cell's largest corner.
-    std::array<float, 729> value;
+    uint16_t* points = &field_pool[size_t(entries[b]) * kBlockPoints];
     for (int k = 0; k < 9; ++k)
       for (int j = 0; j < 9; ++j)
         for (int i = 0; i < 9; ++i)
-          value[size_t((k * 9 + j) * 9 + i)] = accessor.getValue(origin + openvdb::Coord(i, j, k));
-    uint16_t* block_cells = &field_pool[size_t(entries[b]) * 512];
-    for (int k = 0; k < 8; ++k)
-      for (int j = 0; j < 8; ++j)
-        for (int i = 0; i < 8; ++i) {
-          float top = -std::numeric_limits<float>::infinity();
-          for (int c = 0; c < 8; ++c)
-            top = std::max(
-                top, value[size_t(((k + (c >> 2)) * 9 + j + ((c >> 1) & 1)) * 9 + i + (c & 1))]);
-          block_cells[(k * 8 + j) * 8 + i] = uint16_t(units(top));
-        }
+          points[(k * 9 + j) * 9 + i] =
+              uint16_t(units(accessor.getValue(origin + openvdb::Coord(i, j, k))));
   });
   field_entries = std::move(entries);
   field_blocks = blocks;
@@ -519,6 +518,11 @@ double Boundary::coat_mm() const {
 }
 size_t Boundary::triangle_count() const {
   return impl_->indices.size() / 3;
+}
+std::array<glm::dvec3, 3> Boundary::triangle(size_t t) const {
+  const Impl& b = *impl_;
+  return {b.vertex(b.indices[3 * t]), b.vertex(b.indices[3 * t + 1]),
+          b.vertex(b.indices[3 * t + 2])};
 }
 size_t Boundary::vertex_count() const {
   return (impl_->vertices.size() - 1) / 3;

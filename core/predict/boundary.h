@@ -3,6 +3,7 @@
 // the clear coat's outer surface, i.e. the level set sdf = clear_coat_mm of the solution grid's
 // signed distance, meshed with OpenVDB and intersected with Embree. The Fresnel physics lives
 // with the transport; this is the geometry.
+#include <array>
 #include <cstddef>
 #include <cstdint>
 #include <glm/vec3.hpp>
@@ -96,6 +97,9 @@ class Boundary {
   double coat_mm() const;
   /// Size of the boundary mesh.
   size_t triangle_count() const;
+  /// Corners of boundary triangle t (t < triangle_count()), wound so that the right-hand
+  /// normal points outward [mm].
+  std::array<glm::dvec3, 3> triangle(size_t t) const;
   size_t vertex_count() const;
   /// Corners of the boundary mesh's bounding box [mm].
   glm::dvec3 bounds_min() const;

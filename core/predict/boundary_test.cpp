@@ -6,13 +6,17 @@
 #include <tbb/parallel_for.h>
 
 #include <cmath>
+#include <cstdio>
 #include <glm/geometric.hpp>
+#include <limits>
 #include <random>
 
 #include "core/common/error.h"
 #include "core/job/job.h"
+#include "formats/mesh_io.h"
 #include "formats/profile_json.h"
 #include "tests/test_meshes.h"
+#include "tests/test_support.h"
 
 namespace unscatter {
 namespace {
@@ -137,8 +141,7 @@ TEST_F(SphereBoundary, InsideAndClearanceFollowTheCoat) {
     EXPECT_FALSE(boundary_->inside(centre_ + (kRadius + 5.0) * d));
   }
   // The clearance never exceeds the true distance to the boundary, inside or out, and is
-  // useful inside: near the boundary within one voxel (the field's margin) plus a voxel
-  // diagonal (the field is tabulated per cell, at the cell's largest corner) of the truth,
+  // useful inside: near the boundary within one voxel of the truth (the field's margin),
   // deeper within the table's loss (seed depth plus three half diagonals of its cells).
   std::printf("[ info ] clearance at the centre %.3f mm of %.3f\n", boundary_->clearance(centre_),
               kRadius + coat());
@@ -150,8 +153,7 @@ TEST_F(SphereBoundary, InsideAndClearanceFollowTheCoat) {
     ASSERT_GE(clearance, 0.0);
     ASSERT_LE(clearance, std::max(truth, 0.0) + 1e-3) << "at radius " << r;
     // The field reaches about 0.47 mm below the boundary (the job's interior band).
-    const double expected =
-        std::max(std::min(truth, 0.45) - (1.0 + std::sqrt(3.0)) * kVoxel - 0.01, truth - 0.7);
+    const double expected = std::max(std::min(truth, 0.45) - kVoxel - 0.01, truth - 0.7);
     ASSERT_GE(clearance, expected) << "at radius " << r;
   }
 }
@@ -238,6 +240,74 @@ TEST_F(SphereBoundary, MovesKeepTheScene) {
   const auto hit = other.intersect(centre_, glm::dvec3(1, 0, 0));
   ASSERT_TRUE(hit.has_value());
   EXPECT_NEAR(hit->distance, kRadius + coat(), kTolerance);
+}
+
+// Distance from p to triangle (a, b, c) (Ericson, Real-Time Collision Detection, 5.1.5).
+double distance_to_triangle(const glm::dvec3& p, const glm::dvec3& a, const glm::dvec3& b,
+                            const glm::dvec3& c) {
+  const glm::dvec3 ab = b - a, ac = c - a, ap = p - a;
+  const double d1 = glm::dot(ab, ap), d2 = glm::dot(ac, ap);
+  if (d1 <= 0.0 && d2 <= 0.0) return glm::length(ap);
+  const glm::dvec3 bp = p - b;
+  const double d3 = glm::dot(ab, bp), d4 = glm::dot(ac, bp);
+  if (d3 >= 0.0 && d4 <= d3) return glm::length(bp);
+  const double vc = d1 * d4 - d3 * d2;
+  if (vc <= 0.0 && d1 >= 0.0 && d3 <= 0.0) return glm::length(ap - (d1 / (d1 - d3)) * ab);
+  const glm::dvec3 cp = p - c;
+  const double d5 = glm::dot(ab, cp), d6 = glm::dot(ac, cp);
+  if (d6 >= 0.0 && d5 <= d6) return glm::length(cp);
+  const double vb = d5 * d2 - d1 * d6;
+  if (vb <= 0.0 && d2 >= 0.0 && d6 <= 0.0) return glm::length(ap - (d2 / (d2 - d6)) * ac);
+  const double va = d3 * d6 - d5 * d4;
+  if (va <= 0.0 && (d4 - d3) >= 0.0 && (d5 - d6) >= 0.0)
+    return glm::length(bp - ((d4 - d3) / ((d4 - d3) + (d5 - d6))) * (c - b));
+  const double denom = 1.0 / (va + vb + vc);
+  return glm::length(ap - (vb * denom) * ab - (vc * denom) * ac);
+}
+
+// The clearance is what lets the walk skip ray tests, so it must never exceed the distance to
+// the boundary mesh itself. Checked against that distance (brute force over every triangle) at
+// random points inside the Duck, whose ears, beak and tail curve at a few voxels' radius, and
+// reported for tightness near the surface (where the walk asks most).
+TEST(DuckBoundary, ClearanceNeverExceedsTheDistanceToTheMesh) {
+  UNSCATTER_SHARED_DATA(data);
+  const PrinterProfile profile =
+      load_profile(find_profile("j750", default_profile_dirs()), default_profile_dirs());
+  Diagnostics diagnostics;
+  JobSettings settings;
+  settings.placement.size_mm = 6.0;
+  const PreparedJob job = prepare_job(load_mesh(data / "meshes/duck/Duck.glb", diagnostics),
+                                      profile, settings, null_interrupter(), diagnostics);
+  const Boundary boundary = build_boundary(job, profile);
+  std::mt19937_64 rng(3);
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  const glm::dvec3 lo = boundary.bounds_min(), size = boundary.bounds_max() - lo;
+  std::vector<glm::dvec3> points;
+  while (points.size() < 6000) {
+    const glm::dvec3 p = lo + glm::dvec3(unit(rng), unit(rng), unit(rng)) * size;
+    if (boundary.inside(p)) points.push_back(p);
+  }
+  std::vector<double> distance(points.size(), std::numeric_limits<double>::infinity());
+  tbb::parallel_for(size_t(0), points.size(), [&](size_t i) {
+    for (size_t t = 0; t < boundary.triangle_count(); ++t) {
+      const auto v = boundary.triangle(t);
+      distance[i] = std::min(distance[i], distance_to_triangle(points[i], v[0], v[1], v[2]));
+    }
+  });
+  double slack = 0.0;
+  int near = 0;
+  for (size_t i = 0; i < points.size(); ++i) {
+    const double clearance = boundary.clearance(points[i]);
+    ASSERT_LE(clearance, distance[i])
+        << "at " << points[i].x << " " << points[i].y << " " << points[i].z;
+    if (distance[i] < 0.3) {
+      slack += distance[i] - clearance;
+      ++near;
+    }
+  }
+  ASSERT_GT(near, 50);
+  std::printf("[ info ] %zu points, %d within 0.3 mm: mean clearance %.4f mm below the distance\n",
+              points.size(), near, slack / near);
 }
 
 TEST(Boundary, RefusesABandThatDoesNotReachPastTheCoat) {
