@@ -76,8 +76,9 @@ class Boundary {
   double signed_distance(const glm::dvec3& point_mm) const;
   /// A distance [mm] within which the point surely has no boundary (0 near or outside it): a
   /// flight shorter than this needs no intersect() call. Asked after every collision, so it is
-  /// two precomputed tables, a load each: a coarse one that serves deep inside (it loses about
-  /// 0.4 mm) and, where the distance field has values, a per-voxel one (see clearance_field).
+  /// two precomputed tables: a coarse one that serves deep inside (it loses about 0.4 mm) and,
+  /// where the distance field has values, the field's bound coat - sdf - one voxel at its
+  /// lattice points, interpolated trilinearly (boundary.cpp, "clearance field").
   double clearance(const glm::dvec3& point_mm) const;
 
   /// The sensor start of a surface sample (position p, outward unit normal n): the first
