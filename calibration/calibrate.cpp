@@ -311,8 +311,7 @@ CalibrationResult calibrate(const CalibrateOptions& options, Interrupter& interr
     curve_options.spp = options.curve_spp;
     curve_options.seed = options.seed;
     traced = monte_carlo_reflectance_curve(curve_options, interrupter);
-    for (size_t i = 0; i < traced.albedo.size(); ++i)
-      with_curve.monte_carlo_curve.emplace_back(traced.albedo[i], traced.reflectance[i]);
+    with_curve.monte_carlo_curve = traced.table();
     if (log) {
       char line[200];
       std::snprintf(line, sizeof line,

@@ -130,10 +130,7 @@ TEST(Calibrate, ReducedRunReproducesTheShippedJ750) {
 
   // Common nodes: reduced (r, g, b) = shipped (2r, 2g, 2b). Each table is fitted to its own
   // cells, so nodes agree roughly, not exactly; what they show must agree closely.
-  std::vector<std::pair<double, double>> table;
-  for (size_t i = 0; i < traced.albedo.size(); ++i)
-    table.emplace_back(traced.albedo[i], traced.reflectance[i]);
-  const CmykwMixture model(reduced, ReflectanceCurve::from_table(table));
+  const CmykwMixture model(reduced, ReflectanceCurve::from_table(traced.table()));
   const size_t n = 17, N = 33;
   double max_fraction = 0.0, sum_fraction = 0.0, max_colour = 0.0, sum_colour = 0.0;
   for (size_t b = 0; b < n; ++b)

@@ -10,8 +10,11 @@
 // are spaced in u = sqrt(1 - a), where R changes steadily (R is ~linear in u near a = 1); the
 // end points are exact: R(0) = 0 (no path survives its first collision) and R(1) = the Fresnel
 // transmittance at normal incidence (every path leaves again, energy conservation).
+#include <cstddef>
 #include <cstdint>
 #include <filesystem>
+#include <string>
+#include <utility>
 #include <vector>
 
 #include "core/common/interrupter.h"
@@ -35,6 +38,13 @@ struct MonteCarloCurve {
   std::vector<double> reflectance_stderr;  ///< 0 at the exact end points
   std::uint64_t spp = 0;
   double seconds = 0.0;
+
+  /// The (albedo, R) pairs ReflectanceCurve::from_table() takes.
+  std::vector<std::pair<double, double>> table() const {
+    std::vector<std::pair<double, double>> pairs;
+    for (std::size_t i = 0; i < albedo.size(); ++i) pairs.emplace_back(albedo[i], reflectance[i]);
+    return pairs;
+  }
 };
 
 /// Albedos of the curve's nodes: a = 1 - u^2 over a u grid dense near a = 1 (where the

@@ -32,13 +32,6 @@ MonteCarloCurve shipped_curve() {
   return read_monte_carlo_curve(shipped_dir() / "j750.data" / "reflectance_mc.tsv");
 }
 
-ReflectanceCurve as_reflectance_curve(const MonteCarloCurve& curve) {
-  std::vector<std::pair<double, double>> table;
-  for (size_t i = 0; i < curve.albedo.size(); ++i)
-    table.emplace_back(curve.albedo[i], curve.reflectance[i]);
-  return ReflectanceCurve::from_table(table);
-}
-
 TEST(MonteCarloCurve, ShippedCurveIsExactAtItsEndsMonotoneAndPrecise) {
   const MonteCarloCurve curve = shipped_curve();
   ASSERT_EQ(curve.albedo, monte_carlo_curve_albedos());
@@ -61,7 +54,7 @@ TEST(MonteCarloCurve, AgreesWithAddingDoublingOnSemiInfiniteSlabs) {
   UNSCATTER_SHARED_DATA(data);
   std::ifstream in(data / "reference" / "slab_reflectance_adding_doubling.tsv");
   ASSERT_TRUE(in) << "adding-doubling table missing";
-  const ReflectanceCurve R = as_reflectance_curve(shipped_curve());
+  const ReflectanceCurve R = ReflectanceCurve::from_table(shipped_curve().table());
   int rows = 0;
   for (std::string line; std::getline(in, line);) {
     if (line.empty() || line[0] == '#') continue;

@@ -394,9 +394,9 @@ int run_predict(const PredictArgs& args) {
       {"profile", p.profile.id},
       {"mode", "direct"},
       {"object_mm", {p.job.object_size_mm.x, p.job.object_size_mm.y, p.job.object_size_mm.z}}};
-  write_prediction_report(args.out, p.job.grid, prediction, args.predict, job, args.force);
+  const PredictionSummary s =
+      write_prediction_report(args.out, p.job.grid, prediction, args.predict, job, args.force);
   if (!args.job.quiet) {
-    const PredictionSummary s = summarize_prediction(p.job.grid, prediction);
     progress.clear_line();
     std::fprintf(stderr,
                  "wrote %s: %zu surface samples, %llu paths per sample and channel, %.1f s; "

@@ -55,14 +55,12 @@ void write_tsv(const fs::path& path, const SolutionGrid& grid, const SurfacePred
   if (!out) throw OutputError(path.string() + ": write failed");
 }
 
-}  // namespace
-
-PredictionSummary summarize_prediction(const SolutionGrid& grid,
-                                       const SurfacePrediction& prediction) {
+// The summary, from each sample's CIEDE2000 (taken by value: sorted here).
+PredictionSummary summarize(const SolutionGrid& grid, const SurfacePrediction& prediction,
+                            std::vector<double> delta_e) {
   PredictionSummary summary;
   summary.samples = grid.samples.size();
   if (summary.samples == 0) return summary;
-  std::vector<double> delta_e = delta_e_per_sample(grid, prediction);
   const double n = double(summary.samples);
   for (size_t s = 0; s < summary.samples; ++s) {
     summary.mean_delta_e += delta_e[s] / n;
@@ -78,10 +76,12 @@ PredictionSummary summarize_prediction(const SolutionGrid& grid,
   return summary;
 }
 
-void write_prediction_report(const fs::path& dir, const SolutionGrid& grid,
-                             const SurfacePrediction& prediction,
-                             const SurfacePredictionOptions& options, nlohmann::json job,
-                             bool replace) {
+}  // namespace
+
+PredictionSummary write_prediction_report(const fs::path& dir, const SolutionGrid& grid,
+                                          const SurfacePrediction& prediction,
+                                          const SurfacePredictionOptions& options,
+                                          nlohmann::json job, bool replace) {
   if (prediction.mean.size() != grid.samples.size())
     throw Error("prediction report: " + std::to_string(prediction.mean.size()) +
                 " predictions for " + std::to_string(grid.samples.size()) + " samples");
@@ -93,9 +93,10 @@ void write_prediction_report(const fs::path& dir, const SolutionGrid& grid,
   fs::remove_all(partial, ec);
   try {
     fs::create_directories(partial);
-    write_tsv(partial / "prediction.tsv", grid, prediction, delta_e_per_sample(grid, prediction));
+    const std::vector<double> delta_e = delta_e_per_sample(grid, prediction);
+    write_tsv(partial / "prediction.tsv", grid, prediction, delta_e);
 
-    const PredictionSummary s = summarize_prediction(grid, prediction);
+    const PredictionSummary s = summarize(grid, prediction, delta_e);
     const TransportCounters& k = prediction.counters;
     job["prediction"] = {
         {"samples", s.samples},
@@ -128,6 +129,7 @@ void write_prediction_report(const fs::path& dir, const SolutionGrid& grid,
     }
     if (fs::exists(dir)) fs::remove_all(dir);
     fs::rename(partial, dir);
+    return s;
   } catch (const fs::filesystem_error& e) {
     fs::remove_all(partial, ec);
     throw OutputError(dir.string() + ": " + e.code().message());

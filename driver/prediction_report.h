@@ -26,18 +26,15 @@ struct PredictionSummary {
   double largest_stderr = 0.0;     ///< of any sample's channel
 };
 
-/// Summarises a prediction of `grid`'s samples.
-PredictionSummary summarize_prediction(const SolutionGrid& grid,
-                                       const SurfacePrediction& prediction);
-
 /// Writes `dir`/prediction.tsv (one row per sample: position, normal, target and predicted
 /// linear RGB, standard errors, CIEDE2000) and `dir`/report.json (`job` merged with the
 /// summary, spp, seed, seconds and the walk's counters). Written into `dir`.partial and renamed
 /// at the end, so `dir` is either complete or absent; an existing `dir` is replaced only with
-/// `replace`. Throws OutputError.
-void write_prediction_report(const std::filesystem::path& dir, const SolutionGrid& grid,
-                             const SurfacePrediction& prediction,
-                             const SurfacePredictionOptions& options, nlohmann::json job,
-                             bool replace);
+/// `replace`. Returns the summary it wrote. Throws OutputError.
+PredictionSummary write_prediction_report(const std::filesystem::path& dir,
+                                          const SolutionGrid& grid,
+                                          const SurfacePrediction& prediction,
+                                          const SurfacePredictionOptions& options,
+                                          nlohmann::json job, bool replace);
 
 }  // namespace unscatter

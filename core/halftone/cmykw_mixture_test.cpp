@@ -122,12 +122,10 @@ TEST(ReflectanceCurveTable, RejectsBadTables) {
 // The reference optical parameters of DESIGN section 3, without any file.
 // The R_mc curve the shipped j750 was calibrated with (calibration/reflectance_mc.h).
 ReflectanceCurve shipped_curve() {
-  const MonteCarloCurve curve = read_monte_carlo_curve(
-      testing::source_dir() / "driver" / "profiles" / "j750.data" / "reflectance_mc.tsv");
-  std::vector<std::pair<double, double>> table;
-  for (size_t i = 0; i < curve.albedo.size(); ++i)
-    table.emplace_back(curve.albedo[i], curve.reflectance[i]);
-  return ReflectanceCurve::from_table(table);
+  return ReflectanceCurve::from_table(
+      read_monte_carlo_curve(testing::source_dir() / "driver" / "profiles" / "j750.data" /
+                             "reflectance_mc.tsv")
+          .table());
 }
 
 // The DESIGN section 3 materials with albedos inverted from R (Eq. 4 unless given).

@@ -1,8 +1,5 @@
 #include "core/predict/preview.h"
 
-#include <tbb/blocked_range.h>
-#include <tbb/parallel_for.h>
-
 #include <algorithm>
 #include <array>
 #include <chrono>
@@ -14,6 +11,7 @@
 
 #include "core/color/color.h"
 #include "core/common/error.h"
+#include "core/common/parallel_waves.h"
 #include "core/job/job.h"
 #include "core/predict/fresnel.h"
 #include "core/predict/print_walk.h"
@@ -137,18 +135,9 @@ PreviewImage render_preview(const PreparedJob& job, const MaterialGrid& medium,
     }
   };
 
-  // Waves of rows between which this thread reports progress and may cancel.
   interrupter.start("preview");
-  const int wave = 16;
-  for (int first = 0; first < h; first += wave) {
-    const int last = std::min(h, first + wave);
-    tbb::parallel_for(tbb::blocked_range<int>(first, last, 1),
-                      [&](const tbb::blocked_range<int>& range) {
-                        for (int y = range.begin(); y != range.end(); ++y) render_row(y);
-                      });
-    if (interrupter.wasInterrupted(int(100 * last / h)))
-      throw CancelledError("cancelled while rendering the preview");
-  }
+  parallel_for_in_waves(std::uint64_t(h), 16, interrupter, "cancelled while rendering the preview",
+                        [&](std::uint64_t y) { render_row(int(y)); });
   interrupter.end();
   image.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
   return image;

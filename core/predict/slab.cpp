@@ -6,12 +6,10 @@
 #include <optional>
 #include <string>
 
-#include <tbb/blocked_range.h>
-#include <tbb/parallel_for.h>
-#include <tbb/partitioner.h>
 #include <tbb/task_arena.h>
 
 #include "core/common/error.h"
+#include "core/common/parallel_waves.h"
 
 namespace unscatter {
 namespace {
@@ -198,24 +196,12 @@ SlabResult predict_slab(const SlabSpec& spec, const SlabOptions& options,
   const int concurrency = arena ? options.threads : tbb::this_task_arena::max_concurrency();
   const std::uint64_t wave = std::uint64_t(std::max(8, 4 * concurrency));
   interrupter.start("slab");
-  for (std::uint64_t first = 0; first < blocks; first += wave) {
-    const std::uint64_t last = std::min(blocks, first + wave);
-    auto run_wave = [&] {
-      tbb::parallel_for(
-          tbb::blocked_range<std::uint64_t>(first, last, 1),
-          [&](const tbb::blocked_range<std::uint64_t>& range) {
-            for (std::uint64_t item = range.begin(); item != range.end(); ++item) run_item(item);
-          },
-          tbb::simple_partitioner());
-    };
-    if (arena)
-      arena->execute(run_wave);
-    else
-      run_wave();
-    if (interrupter.wasInterrupted(int(100 * last / blocks))) {
-      interrupter.end();
-      throw CancelledError("slab prediction cancelled");
-    }
+  try {
+    parallel_for_in_waves(blocks, wave, interrupter, "slab prediction cancelled", run_item,
+                          arena ? &*arena : nullptr);
+  } catch (const CancelledError&) {
+    interrupter.end();
+    throw;
   }
   interrupter.end();
 

@@ -1,13 +1,11 @@
 #include "core/predict/surface_prediction.h"
 
-#include <tbb/blocked_range.h>
-#include <tbb/parallel_for.h>
-
 #include <array>
 #include <chrono>
 #include <cmath>
 
 #include "core/common/error.h"
+#include "core/common/parallel_waves.h"
 #include "core/predict/print_walk.h"
 
 namespace unscatter {
@@ -63,18 +61,9 @@ SurfacePrediction predict_surface_samples(const SolutionGrid& grid, const Materi
     }
   };
 
-  // Waves of blocks between which this thread reports progress and may cancel.
   interrupter.start("predict");
-  const size_t wave = 64;
-  for (size_t first = 0; first < blocks; first += wave) {
-    const size_t last = std::min(blocks, first + wave);
-    tbb::parallel_for(tbb::blocked_range<size_t>(first, last, 1),
-                      [&](const tbb::blocked_range<size_t>& range) {
-                        for (size_t b = range.begin(); b != range.end(); ++b) run_block(b);
-                      });
-    if (interrupter.wasInterrupted(int(100 * last / blocks)))
-      throw CancelledError("cancelled while predicting");
-  }
+  parallel_for_in_waves(blocks, 64, interrupter, "cancelled while predicting",
+                        [&](std::uint64_t b) { run_block(size_t(b)); });
   interrupter.end();
   for (const TransportCounters& c : block_counters) result.counters += c;
   result.seconds =
