@@ -23,42 +23,13 @@ namespace unscatter {
 namespace {
 
 namespace fs = std::filesystem;
+using testing::read_file;
+using testing::ScopedEnv;
+using testing::write_file;
 
 fs::path shipped_dir() {
   return testing::source_dir() / "driver" / "profiles";
 }
-
-std::string read_file(const fs::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::ostringstream text;
-  text << in.rdbuf();
-  return text.str();
-}
-
-// Sets (or, with nullopt, unsets) an environment variable for one scope: the user profile
-// folder follows XDG_CONFIG_HOME and HOME, and the tests of one binary share one process.
-class ScopedEnv {
- public:
-  ScopedEnv(const char* name, std::optional<std::string> value) : name_(name) {
-    if (const char* old = std::getenv(name)) old_ = old;
-    if (value)
-      setenv(name, value->c_str(), 1);
-    else
-      unsetenv(name);
-  }
-  ~ScopedEnv() {
-    if (old_)
-      setenv(name_, old_->c_str(), 1);
-    else
-      unsetenv(name_);
-  }
-  ScopedEnv(const ScopedEnv&) = delete;
-  ScopedEnv& operator=(const ScopedEnv&) = delete;
-
- private:
-  const char* name_;
-  std::optional<std::string> old_;
-};
 
 // Every file under `dir` with its contents, to prove a folder untouched.
 std::map<fs::path, std::string> snapshot(const fs::path& dir) {
@@ -66,11 +37,6 @@ std::map<fs::path, std::string> snapshot(const fs::path& dir) {
   for (const auto& entry : fs::recursive_directory_iterator(dir))
     if (entry.is_regular_file()) files[entry.path()] = read_file(entry.path());
   return files;
-}
-
-void write_file(const fs::path& path, const std::string& text) {
-  std::ofstream out(path, std::ios::binary);
-  out << text;
 }
 
 // Expects `call` to throw E with a message containing every one of `parts`.

@@ -14,13 +14,6 @@ namespace {
 
 namespace fs = std::filesystem;
 
-std::string read_text(const fs::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::ostringstream text;
-  text << in.rdbuf();
-  return text.str();
-}
-
 class PredictCommand : public ::testing::Test {
  protected:
   void SetUp() override {
@@ -46,10 +39,11 @@ TEST_F(PredictCommand, WritesAReportThatIsTheSameWithOneAndTwoThreads) {
   ASSERT_EQ(predict(dir.path / "one", "--threads 1", &log), 0) << log;
   ASSERT_EQ(predict(dir.path / "two", "--threads 2", &log), 0) << log;
   EXPECT_FALSE(fs::exists(dir.path / "one.partial"));
-  const std::string tsv = read_text(dir.path / "one" / "prediction.tsv");
-  EXPECT_EQ(tsv, read_text(dir.path / "two" / "prediction.tsv"));
+  const std::string tsv = testing::read_file(dir.path / "one" / "prediction.tsv");
+  EXPECT_EQ(tsv, testing::read_file(dir.path / "two" / "prediction.tsv"));
 
-  const nlohmann::json report = nlohmann::json::parse(read_text(dir.path / "one" / "report.json"));
+  const nlohmann::json report =
+      nlohmann::json::parse(testing::read_file(dir.path / "one" / "report.json"));
   const nlohmann::json& p = report.at("prediction");
   EXPECT_EQ(report.at("profile"), "j750");
   EXPECT_EQ(p.at("spp"), 4);

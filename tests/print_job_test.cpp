@@ -28,7 +28,7 @@ std::vector<fs::path> slice_files(const fs::path& job) {
 }
 
 PrinterProfile j750() {
-  return load_profile(find_profile("j750", default_profile_dirs()), default_profile_dirs());
+  return testing::shipped_profile("j750");
 }
 
 // Runs a 30 mm direct job and checks every acceptance point of the foundation issue on it:

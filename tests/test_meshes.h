@@ -1,12 +1,26 @@
 #pragma once
 // Meshes made by the tests themselves.
+#include <cmath>
 #include <glm/geometric.hpp>
 #include <map>
 #include <utility>
+#include <vector>
 
 #include "core/scene/scene.h"
 
 namespace unscatter::testing {
+
+/// `count` roughly uniform unit directions (a Fibonacci spiral), deterministic.
+inline std::vector<glm::dvec3> sphere_directions(int count) {
+  std::vector<glm::dvec3> directions;
+  const double golden = M_PI * (3.0 - std::sqrt(5.0));
+  for (int i = 0; i < count; ++i) {
+    const double z = 1.0 - 2.0 * (i + 0.5) / count;
+    const double r = std::sqrt(1.0 - z * z);
+    directions.emplace_back(r * std::cos(golden * i), r * std::sin(golden * i), z);
+  }
+  return directions;
+}
 
 /// An icosphere of `radius` around `centre` with `subdivisions` levels (20 * 4^n triangles),
 /// outward winding and exact vertex normals.

@@ -2,9 +2,12 @@
 // Helpers shared by the tests.
 #include <cstdlib>
 #include <filesystem>
+#include <optional>
 #include <string>
 
 #include <gtest/gtest.h>
+
+#include "core/profile/printer_profile.h"
 
 namespace unscatter::testing {
 
@@ -26,6 +29,28 @@ struct TempDir {
 /// Runs the `unscatter` binary with the given arguments; returns its exit status and puts
 /// its combined stdout+stderr in `output`.
 int run_unscatter(const std::string& args, std::string* output = nullptr);
+
+/// The whole file (empty when it cannot be read).
+std::string read_file(const std::filesystem::path& path);
+/// Writes `text` to `path`, creating its folder; a failure to write fails the test.
+void write_file(const std::filesystem::path& path, const std::string& text);
+
+/// A shipped profile (e.g. "j750") as `print --profile` finds it, ready to print.
+PrinterProfile shipped_profile(const std::string& name);
+
+/// Sets (or, with nullopt, unsets) an environment variable for one scope: profile and driver
+/// folders follow the environment, and the tests of one binary share one process.
+class ScopedEnv {
+ public:
+  ScopedEnv(const char* name, std::optional<std::string> value);
+  ~ScopedEnv();
+  ScopedEnv(const ScopedEnv&) = delete;
+  ScopedEnv& operator=(const ScopedEnv&) = delete;
+
+ private:
+  const char* name_;
+  std::optional<std::string> old_;
+};
 
 }  // namespace unscatter::testing
 

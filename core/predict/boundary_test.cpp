@@ -26,23 +26,10 @@ constexpr double kVoxel = 25.4 / 300.0;
 // The boundary is the mesh of a level set sampled at the solution voxel: within half a voxel.
 constexpr double kTolerance = 0.5 * kVoxel;
 
-// Roughly uniform unit directions (a Fibonacci spiral), deterministic.
-std::vector<glm::dvec3> sphere_directions(int count) {
-  std::vector<glm::dvec3> directions;
-  const double golden = M_PI * (3.0 - std::sqrt(5.0));
-  for (int i = 0; i < count; ++i) {
-    const double z = 1.0 - 2.0 * (i + 0.5) / count;
-    const double r = std::sqrt(1.0 - z * z);
-    directions.emplace_back(r * std::cos(golden * i), r * std::sin(golden * i), z);
-  }
-  return directions;
-}
-
 class SphereBoundary : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
-    profile_ = new PrinterProfile(
-        load_profile(find_profile("j750", default_profile_dirs()), default_profile_dirs()));
+    profile_ = new PrinterProfile(testing::shipped_profile("j750"));
     Diagnostics diagnostics;
     JobSettings settings;
     job_ = new PreparedJob(prepare_job(testing::make_icosphere(kRadius, glm::dvec3(0.0), 5),
@@ -79,7 +66,7 @@ TEST_F(SphereBoundary, IsTheSphereGrownByTheCoat) {
 TEST_F(SphereBoundary, HitsFromTheCentreLieAtRadiusPlusCoatWithRadialOutwardNormals) {
   const double expected = kRadius + coat();
   double worst = 0.0;
-  for (const glm::dvec3& d : sphere_directions(4000)) {
+  for (const glm::dvec3& d : testing::sphere_directions(4000)) {
     const auto hit = boundary_->intersect(centre_, d);
     ASSERT_TRUE(hit.has_value()) << "direction " << d.x << " " << d.y << " " << d.z;
     worst = std::max(worst, std::abs(hit->distance - expected));
@@ -93,7 +80,7 @@ TEST_F(SphereBoundary, HitsFromTheCentreLieAtRadiusPlusCoatWithRadialOutwardNorm
 
 TEST_F(SphereBoundary, HitsFromOutsideSeeTheSameOutwardNormals) {
   const double expected = kRadius + coat();
-  for (const glm::dvec3& d : sphere_directions(500)) {
+  for (const glm::dvec3& d : testing::sphere_directions(500)) {
     const glm::dvec3 origin = centre_ + 10.0 * d;
     const auto hit = boundary_->intersect(origin, -d);
     ASSERT_TRUE(hit.has_value());
@@ -116,7 +103,7 @@ TEST_F(SphereBoundary, OffsetPointsLeaveTheSurfaceWithoutSelfHits) {
   // After a refraction out, the next ray from the offset point must not find the same
   // triangle again; after a reflection back in, it must find the far side.
   int checked = 0;
-  for (const glm::dvec3& d : sphere_directions(300)) {
+  for (const glm::dvec3& d : testing::sphere_directions(300)) {
     const auto hit = boundary_->intersect(centre_, d);
     ASSERT_TRUE(hit.has_value());
     const glm::dvec3 out = Boundary::offset_from(hit->point, hit->normal, d);
@@ -134,7 +121,7 @@ TEST_F(SphereBoundary, InsideAndClearanceFollowTheCoat) {
   EXPECT_TRUE(boundary_->inside(centre_));
   std::mt19937_64 rng(7);
   std::uniform_real_distribution<double> unit(0.0, 1.0);
-  const auto directions = sphere_directions(200);
+  const auto directions = testing::sphere_directions(200);
   for (const glm::dvec3& d : directions) {
     EXPECT_TRUE(boundary_->inside(centre_ + (kRadius + 0.5 * coat()) * d));
     EXPECT_FALSE(boundary_->inside(centre_ + (kRadius + coat() + 0.06) * d));
@@ -271,8 +258,7 @@ double distance_to_triangle(const glm::dvec3& p, const glm::dvec3& a, const glm:
 // reported for tightness near the surface (where the walk asks most).
 TEST(DuckBoundary, ClearanceNeverExceedsTheDistanceToTheMesh) {
   UNSCATTER_SHARED_DATA(data);
-  const PrinterProfile profile =
-      load_profile(find_profile("j750", default_profile_dirs()), default_profile_dirs());
+  const PrinterProfile profile = testing::shipped_profile("j750");
   Diagnostics diagnostics;
   JobSettings settings;
   settings.placement.size_mm = 6.0;

@@ -10,6 +10,7 @@
 #include "core/job/job.h"
 #include "core/predict/surface_prediction.h"
 #include "formats/profile_json.h"
+#include "tests/test_support.h"
 
 namespace unscatter {
 namespace {
@@ -35,8 +36,7 @@ struct EdgeProfile {
 // A white box whose top, for x < the middle, holds a 0.1 mm layer of black starting `depth_mm`
 // under the top surface; returns the prediction along the top face across the edge.
 EdgeProfile predict_edge(double depth_mm) {
-  const PrinterProfile profile =
-      load_profile(find_profile("j750", default_profile_dirs()), default_profile_dirs());
+  const PrinterProfile profile = testing::shipped_profile("j750");
   JobSettings settings;
   settings.placement.up = UpAxis::Z;
   Diagnostics diagnostics;

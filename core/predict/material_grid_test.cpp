@@ -18,28 +18,17 @@
 #include "core/job/job.h"
 #include "formats/profile_json.h"
 #include "tests/test_meshes.h"
+#include "tests/test_support.h"
 
 namespace unscatter {
 namespace {
 
 constexpr double kRadius = 2.0;
 
-std::vector<glm::dvec3> sphere_directions(int count) {
-  std::vector<glm::dvec3> directions;
-  const double golden = M_PI * (3.0 - std::sqrt(5.0));
-  for (int i = 0; i < count; ++i) {
-    const double z = 1.0 - 2.0 * (i + 0.5) / count;
-    const double r = std::sqrt(1.0 - z * z);
-    directions.emplace_back(r * std::cos(golden * i), r * std::sin(golden * i), z);
-  }
-  return directions;
-}
-
 class SphereMedium : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
-    profile_ = new PrinterProfile(
-        load_profile(find_profile("j750", default_profile_dirs()), default_profile_dirs()));
+    profile_ = new PrinterProfile(testing::shipped_profile("j750"));
     // Colours that need every mixing material: dark blue above, orange below, grey between.
     Scene scene = testing::make_icosphere(kRadius, glm::dvec3(0.0), 5);
     for (const glm::vec3& p : scene.positions) {
@@ -120,7 +109,7 @@ TEST_F(SphereMedium, LooksUpThePrinterVoxelOfAPoint) {
   const int clear = profile_->material_index(MaterialRole::Clear);
   const double coat = profile_->clear_coat_mm;
   EXPECT_EQ(grid_->label_at(centre_), white);
-  for (const glm::dvec3& d : sphere_directions(500)) {
+  for (const glm::dvec3& d : testing::sphere_directions(500)) {
     EXPECT_EQ(grid_->label_at(centre_ + 0.5 * kRadius * d), white);
     // Just outside the mesh, inside the coat: clear; beyond the coat: empty.
     EXPECT_EQ(grid_->label_at(centre_ + (kRadius + 0.5 * coat) * d), clear);

@@ -19,7 +19,7 @@ namespace unscatter {
 namespace {
 
 PrinterProfile j750() {
-  return load_profile(find_profile("j750", default_profile_dirs()), default_profile_dirs());
+  return testing::shipped_profile("j750");
 }
 
 // The boundary answers rays from outside too, with the outward normal: a ray from far away

@@ -17,7 +17,7 @@ namespace unscatter {
 namespace {
 
 PrinterProfile j750() {
-  return load_profile(find_profile("j750", default_profile_dirs()), default_profile_dirs());
+  return testing::shipped_profile("j750");
 }
 
 struct PredictedPrint {

@@ -15,13 +15,13 @@
 #include "core/predict/surface_prediction.h"
 #include "formats/profile_json.h"
 #include "tests/test_meshes.h"
+#include "tests/test_support.h"
 
 namespace unscatter {
 namespace {
 
 TEST(SpherePredictBench, DISABLED_TwoCentimetreSphere) {
-  const PrinterProfile profile =
-      load_profile(find_profile("j750", default_profile_dirs()), default_profile_dirs());
+  const PrinterProfile profile = testing::shipped_profile("j750");
   Scene sphere = testing::make_icosphere(10.0, {0, 0, 0}, 6);
   // A texture of colour bands (vertex colours) so the shell holds every mixing material.
   for (const glm::vec3& p : sphere.positions) {
