@@ -651,20 +651,14 @@ int main(int argc, char** argv) {
     if (profiles_app->parsed()) return run_profiles();
     if (calibrate_app->parsed()) {
       calibrate_options.reflectance_model = parse_reflectance_model(reflectance);
-      std::unique_ptr<tbb::global_control> limit;
-      if (calibrate_threads > 0)
-        limit = std::make_unique<tbb::global_control>(tbb::global_control::max_allowed_parallelism,
-                                                      size_t(calibrate_threads));
+      const auto limit = limit_threads(calibrate_threads);
       CliProgress progress;
       CancellableProgress interrupter(progress);
       std::signal(SIGINT, host_on_sigint);
       return calibrate_command(calibrate_options, std::cerr, interrupter);
     }
     if (slab_app->parsed()) {
-      std::unique_ptr<tbb::global_control> limit;
-      if (slab_args.threads > 0)
-        limit = std::make_unique<tbb::global_control>(tbb::global_control::max_allowed_parallelism,
-                                                      size_t(slab_args.threads));
+      const auto limit = limit_threads(slab_args.threads);
       return run_slab_command(slab_args, std::cout);
     }
     if (preview_app->parsed()) return run_preview(preview_args);

@@ -75,7 +75,7 @@ struct Boundary::Impl {
   // coat - sdf(p) - margin from below), in units of kFieldUnitMm rounded down. Held in blocks
   // of 8^3 cells like the tree's leaves, each with the 9^3 lattice points its cells touch; a
   // block whose cells all lie in constant tiles of the tree (far from the band) is stored as
-  // one value, the bound at the largest of those tiles.
+  // one value, the least of those tiles' bounds.
   static constexpr double kFieldUnitMm = 1e-4;
   static constexpr uint32_t kUniformBlock = 0x80000000u;
   static constexpr size_t kBlockPoints = 9 * 9 * 9;

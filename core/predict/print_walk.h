@@ -22,21 +22,21 @@ class GridChannelMedium {
       const LabelOptics& o = grid.optics(uint8_t(label));
       const double sigma_t = o.sigma_t[channel], albedo = o.albedo[channel], g = o.g[channel];
       const bool present = grid.label_counts()[size_t(label)] > 0;
-      shells_[size_t(label)] = shells && present
-                                   ? ScatteringCoefficients::make_with_shells(sigma_t, albedo, g)
-                                   : ScatteringCoefficients::make(sigma_t, albedo, g);
+      coefficients_[size_t(label)] =
+          shells && present ? ScatteringCoefficients::make_with_shells(sigma_t, albedo, g)
+                            : ScatteringCoefficients::make(sigma_t, albedo, g);
     }
     majorant_ = grid.majorant()[channel];
   }
   double majorant() const { return majorant_; }
   const ScatteringCoefficients& coefficients(const glm::dvec3& p) const {
-    return shells_[grid_.label_at(p)];
+    return coefficients_[grid_.label_at(p)];
   }
   double homogeneous_radius(const glm::dvec3& p) const { return grid_.homogeneous_radius_mm(p); }
 
  private:
   const MaterialGrid& grid_;
-  std::array<ScatteringCoefficients, 256> shells_;  // with shell tables where `shells`
+  std::array<ScatteringCoefficients, 256> coefficients_;  // with shell tables where `shells`
   double majorant_ = 0.0;
 };
 
