@@ -16,6 +16,7 @@
 #include "calibration/reflectance_mc.h"
 #include "core/color/color.h"
 #include "core/common/error.h"
+#include "formats/atomic_output.h"
 #include "formats/cmykw_table_io.h"
 #include "formats/profile_json.h"
 
@@ -143,26 +144,6 @@ std::string compact_number_arrays(const std::string& text) {
   }
   out.append(text, last, std::string::npos);
   return out;
-}
-
-// Writes through a temporary sibling and a rename, so that an interrupted calibration never
-// leaves a half-written profile or table where the loader would find it.
-template <typename WriteFn>
-void write_atomically(const fs::path& path, WriteFn write) {
-  fs::path temporary = path;
-  temporary += ".partial";
-  try {
-    write(temporary);
-    fs::rename(temporary, path);
-  } catch (const fs::filesystem_error& e) {
-    std::error_code ignored;
-    fs::remove(temporary, ignored);
-    throw OutputError(path.string() + ": " + e.code().message());
-  } catch (...) {
-    std::error_code ignored;
-    fs::remove(temporary, ignored);
-    throw;
-  }
 }
 
 }  // namespace

@@ -10,6 +10,7 @@
 #include "core/common/error.h"
 #include "core/predict/fresnel.h"
 #include "core/predict/slab.h"
+#include "formats/reflectance_curve_io.h"
 
 namespace unscatter {
 
@@ -75,33 +76,11 @@ void write_monte_carlo_curve(const MonteCarloCurve& curve, const fs::path& path,
 }
 
 MonteCarloCurve read_monte_carlo_curve(const fs::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(path.string() + ": cannot open the reflectance curve file");
+  ReflectanceCurveRows rows = read_reflectance_curve_tsv(path);
   MonteCarloCurve curve;
-  std::string line;
-  int number = 0;
-  bool header = false;
-  while (std::getline(in, line)) {
-    ++number;
-    if (line.empty() || line[0] == '#') continue;
-    if (!header) {
-      if (line.rfind("albedo\treflectance", 0) != 0)
-        throw InputError(path.string() + ":" + std::to_string(number) +
-                         ": expected the header \"albedo<TAB>reflectance<TAB>stderr\"");
-      header = true;
-      continue;
-    }
-    std::istringstream fields(line);
-    double a = 0.0, r = 0.0, se = 0.0;
-    if (!(fields >> a >> r >> se))
-      throw InputError(path.string() + ":" + std::to_string(number) +
-                       ": expected three numbers: albedo, reflectance, stderr");
-    curve.albedo.push_back(a);
-    curve.reflectance.push_back(r);
-    curve.reflectance_stderr.push_back(se);
-  }
-  if (curve.albedo.size() < 2)
-    throw InputError(path.string() + ": a reflectance curve needs at least two rows");
+  curve.albedo = std::move(rows.albedo);
+  curve.reflectance = std::move(rows.reflectance);
+  curve.reflectance_stderr = std::move(rows.reflectance_stderr);
   return curve;
 }
 

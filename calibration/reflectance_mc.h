@@ -1,5 +1,5 @@
 #pragma once
-// The Monte Carlo reflectance curve R_mc(a) (DESIGN section 3, issue 4 item 8): the predictor's
+// The Monte Carlo reflectance curve R_mc(a) (DESIGN section 3): the predictor's
 // own reflectance of a semi-infinite slab of albedo a under uniform light from all around,
 // traced by the same walk as whole prints (predict_slab). Calibrating against it rather than a
 // closed form (Elek et al. 2017, Eq. 4) makes the profile's albedos, the RGB -> CMYKW table and

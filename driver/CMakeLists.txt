@@ -5,9 +5,10 @@ target_include_directories(unscatter_abi INTERFACE
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>)
 
 # The print job (model in, job folder out), shared by the driver library and tests.
-add_library(unscatter_driver STATIC print_job.cpp)
+add_library(unscatter_driver STATIC print_job.cpp job_settings.cpp chart_model.cpp checkpoint.cpp
+                                    chart_measure.cpp)
 unscatter_target(unscatter_driver)
-target_link_libraries(unscatter_driver PUBLIC unscatter_formats unscatter_core)
+target_link_libraries(unscatter_driver PUBLIC unscatter_formats unscatter_core unscatter_abi)
 set_target_properties(unscatter_driver PROPERTIES POSITION_INDEPENDENT_CODE ON)
 
 # The J750 driver. Only the entry point is exported; drivers live in lib/unscatter/drivers so
@@ -23,10 +24,10 @@ set_target_properties(unscatter_j750_driver PROPERTIES
   LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib/unscatter/drivers)
 target_link_options(unscatter_j750_driver PRIVATE -Wl,--exclude-libs,ALL -Wl,--no-undefined)
 
-add_executable(unscatter main.cpp cli_progress.cpp driver_loader.cpp demo_model.cpp
+add_executable(unscatter main.cpp cli_progress.cpp driver_loader.cpp demo_model.cpp chart_command.cpp
                          prediction_report.cpp)
 unscatter_target(unscatter)
-target_link_libraries(unscatter PRIVATE unscatter_abi unscatter_calibration unscatter_formats
+target_link_libraries(unscatter PRIVATE unscatter_abi unscatter_driver unscatter_calibration unscatter_formats
                                         unscatter_core CLI11::CLI11 ${CMAKE_DL_LIBS})
 target_compile_definitions(unscatter PRIVATE UNSCATTER_VERSION="${PROJECT_VERSION}"
   UNSCATTER_SYSTEM_DRIVER_DIR="/usr/lib/unscatter/drivers")

@@ -2,6 +2,8 @@
 #include <dlfcn.h>
 
 #include <tbb/global_control.h>
+#include <algorithm>
+#include <cstddef>
 #include <cstdlib>
 #include <cstring>
 #include <memory>
@@ -11,6 +13,8 @@
 
 #include "core/color/color.h"
 #include "core/common/error.h"
+#include "core/common/thread_limit.h"
+#include "driver/job_settings.h"
 #include "driver/print_job.h"
 #include "formats/output_format.h"
 #include "formats/profile_json.h"
@@ -119,25 +123,8 @@ class AbiInterrupter : public Interrupter {
   std::string stage_ = "start";
 };
 
-JobSettings job_settings(const unscatter_job_settings& s) {
-  JobSettings settings;
-  const std::string mode = s.mode ? s.mode : "direct";
-  if (mode != "direct") throw Error("--mode: '" + mode + "' is not available (modes: direct)");
-  settings.mode = PrintMode::Direct;
-  if (s.unit_mm > 0.0) settings.placement.unit_mm = s.unit_mm;
-  if (s.scale[0] != 0.0 || s.scale[1] != 0.0 || s.scale[2] != 0.0)
-    settings.placement.scale = {s.scale[0], s.scale[1], s.scale[2]};
-  if (s.size_mm > 0.0) settings.placement.size_mm = s.size_mm;
-  settings.placement.up = s.up == UNSCATTER_UP_Z   ? UpAxis::Z
-                          : s.up == UNSCATTER_UP_X ? UpAxis::X
-                                                   : UpAxis::Y;
-  settings.seed = s.seed;
-  settings.allow_open = s.allow_open != 0;
-  return settings;
-}
-
 void check_settings(const unscatter_job_settings* s) {
-  if (!s || s->struct_size < sizeof(unscatter_job_settings))
+  if (!s || s->struct_size < offsetof(unscatter_job_settings, message_user) + sizeof(void*))
     throw Error("job settings missing or from an older ABI (struct_size)");
   if (!s->profile || !*s->profile) throw Error("job settings: no profile given");
 }
@@ -159,11 +146,6 @@ PrinterProfile load_named_profile(const std::string& name) {
 }
 
 // Limits TBB to the job's thread count for the duration of one call.
-std::unique_ptr<tbb::global_control> thread_limit(int threads) {
-  if (threads <= 0) return nullptr;
-  return std::make_unique<tbb::global_control>(tbb::global_control::max_allowed_parallelism,
-                                               size_t(threads));
-}
 
 Scene scene_from_mesh(const unscatter_mesh& mesh) {
   if (mesh.struct_size < sizeof(unscatter_mesh))
@@ -310,10 +292,12 @@ unscatter_status job_create_from_file(const unscatter_job_settings* s, const cha
     check_settings(s);
     if (!model) throw Error("job_create_from_file: no model path");
     auto job = new_job(*s);
-    auto limit = thread_limit(job->threads);
-    job->job = std::make_unique<PrintJob>(model, load_named_profile(s->profile), job_settings(*s),
-                                          *job->diagnostics);
+    auto limit = limit_threads(job->threads);
+    job->job = std::make_unique<PrintJob>(model, load_named_profile(s->profile),
+                                          job_settings_from_abi(*s), *job->diagnostics);
     if (s->command_line) job->job->set_command_line(s->command_line);
+    if (s->struct_size >= offsetof(unscatter_job_settings, force) + sizeof s->force && s->out_dir)
+      job->job->set_output(s->out_dir, s->force != 0, s->resume != 0);
     *out = job.release();
   });
 }
@@ -329,8 +313,10 @@ unscatter_status job_create_from_mesh(const unscatter_job_settings* s, const uns
     Scene scene = scene_from_mesh(*mesh);
     const std::string stem = scene.source_path;
     job->job = std::make_unique<PrintJob>(std::move(scene), stem, load_named_profile(s->profile),
-                                          job_settings(*s), *job->diagnostics);
+                                          job_settings_from_abi(*s), *job->diagnostics);
     if (s->command_line) job->job->set_command_line(s->command_line);
+    if (s->struct_size >= offsetof(unscatter_job_settings, force) + sizeof s->force && s->out_dir)
+      job->job->set_output(s->out_dir, s->force != 0, s->resume != 0);
     *out = job.release();
   });
 }
@@ -356,7 +342,7 @@ unscatter_status job_run(unscatter_job* job, unscatter_progress_fn progress, voi
   }
   AbiInterrupter interrupter(progress, user, cancel);
   return with_stage(interrupter, error, [&] {
-    auto limit = thread_limit(job->threads);
+    auto limit = limit_threads(job->threads);
     job->job->run(interrupter);
   });
 }
@@ -370,7 +356,7 @@ unscatter_status job_export(unscatter_job* job, const char* format, const char* 
   }
   AbiInterrupter interrupter(progress, user, cancel);
   return with_stage(interrupter, error, [&] {
-    auto limit = thread_limit(job->threads);
+    auto limit = limit_threads(job->threads);
     job->job->export_to(format && *format ? format : "voxelprint", out_dir, force != 0,
                         interrupter);
   });

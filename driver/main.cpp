@@ -16,15 +16,18 @@
 
 #include "calibration/calibrate.h"
 #include "core/common/error.h"
+#include "core/common/thread_limit.h"
 #include "core/job/job.h"
 #include "core/predict/boundary.h"
 #include "core/predict/material_grid.h"
 #include "core/predict/preview.h"
 #include "core/predict/slab_cli.h"
 #include "core/predict/surface_prediction.h"
+#include "driver/chart_command.h"
 #include "driver/cli_progress.h"
 #include "driver/demo_model.h"
 #include "driver/driver_loader.h"
+#include "driver/job_settings.h"
 #include "driver/prediction_report.h"
 #include "formats/mesh_io.h"
 #include "formats/png_image.h"
@@ -38,9 +41,16 @@ struct PrintArgs {
   std::string model;
   std::string profile = "j750";
   std::string out;
-  std::string mode = "direct";
+  std::string mode = "compensate";
   std::string units;
   std::string scale;
+  int iterations = 6;
+  uint64_t spp = 64;
+  double ca = 4.0;
+  double converged_de = 0.05;
+  uint64_t report_spp = 128;
+  bool report = false;
+  bool resume = false;
   double size_mm = 0.0;
   std::string up = "y";
   uint64_t seed = 0;
@@ -50,6 +60,13 @@ struct PrintArgs {
   bool quiet = false;
   std::string format = "voxelprint";
 };
+
+unscatter_up_axis parse_up(const std::string& up) {
+  if (up == "x") return UNSCATTER_UP_X;
+  if (up == "y") return UNSCATTER_UP_Y;
+  if (up == "z") return UNSCATTER_UP_Z;
+  throw InputError("--up: '" + up + "' is not one of x, y, z");
+}
 
 double unit_to_mm(const std::string& unit) {
   if (unit == "mm") return 1.0;
@@ -169,22 +186,24 @@ int run_print(const PrintArgs& args, const HostOptions& host, const std::string&
     settings.scale[2] = scale.z;
   }
   settings.size_mm = args.size_mm;
-  if (args.up == "x")
-    settings.up = UNSCATTER_UP_X;
-  else if (args.up == "y")
-    settings.up = UNSCATTER_UP_Y;
-  else if (args.up == "z")
-    settings.up = UNSCATTER_UP_Z;
-  else
-    throw InputError("--up: '" + args.up + "' is not one of x, y, z");
+  settings.up = parse_up(args.up);
   settings.seed = args.seed;
+  settings.iterations = args.iterations;
+  settings.spp = uint32_t(args.spp);
+  settings.ca = args.ca;
+  settings.converged_de = args.converged_de > 0.0 ? args.converged_de : -1.0;
+  settings.report_spp = uint32_t(args.report_spp);
+  settings.report = args.report ? 1 : 0;
+  settings.out_dir = args.out.c_str();
+  settings.resume = args.resume ? 1 : 0;
+  settings.force = args.force ? 1 : 0;
   settings.threads = args.threads;
   settings.allow_open = args.allow_open ? 1 : 0;
   settings.command_line = command_line.c_str();
   settings.on_message = relay_message;
   settings.message_user = &progress;
 
-  if (std::filesystem::exists(args.out) && !args.force)
+  if (std::filesystem::exists(args.out) && !args.force && !args.resume)
     throw OutputError(args.out + ": already exists (use --force to replace it)");
   ProgressRelay relay{&progress, "", false};
   char* error = nullptr;
@@ -243,9 +262,9 @@ struct PredictArgs {
 struct PredictableJob {
   std::filesystem::path model;
   PrinterProfile profile;
-  PreparedJob job;
+  JobState job;
   std::optional<MaterialGrid> medium;
-  std::optional<Boundary> boundary;
+  const Boundary* boundary = nullptr;  // owned by job
 };
 
 // The host's progress bar, cancelled by Ctrl-C.
@@ -299,34 +318,26 @@ PredictableJob prepare_predictable_job(ModelJobArgs args, Interrupter& interrupt
   const auto dirs = default_profile_dirs();
   const PrinterProfile profile = load_profile(find_profile(args.profile, dirs), dirs);
 
-  JobSettings settings;
-  if (!args.units.empty()) settings.placement.unit_mm = unit_to_mm(args.units);
-  if (args.size_mm > 0.0) settings.placement.size_mm = args.size_mm;
-  if (args.up == "x")
-    settings.placement.up = UpAxis::X;
-  else if (args.up == "y")
-    settings.placement.up = UpAxis::Y;
-  else if (args.up == "z")
-    settings.placement.up = UpAxis::Z;
-  else
-    throw InputError("--up: '" + args.up + "' is not one of x, y, z");
-  settings.allow_open = args.allow_open;
+  // The settings as `print` would make them: one way for both (driver/job_settings.h).
+  unscatter_job_settings abi{};
+  abi.struct_size = sizeof abi;
+  abi.mode = "direct";
+  if (!args.units.empty()) abi.unit_mm = unit_to_mm(args.units);
+  abi.size_mm = args.size_mm;
+  abi.up = parse_up(args.up);
+  abi.allow_open = args.allow_open ? 1 : 0;
+  const JobSettings settings = job_settings_from_abi(abi);
 
   PredictableJob out;
   out.model = model;
   out.profile = profile;
   Scene scene = load_mesh(model, diagnostics);
   out.job = prepare_job(std::move(scene), profile, settings, interrupter, diagnostics);
-  out.medium.emplace(build_material_grid(out.job, profile, interrupter));
-  out.boundary.emplace(build_boundary(out.job, profile, interrupter));
+  const openvdb::Vec3SGrid::Ptr solution = job_solution_volume(out.job);
+  out.medium.emplace(build_material_grid(out.job.grid, *solution, out.job.printer, out.job.halftone,
+                                         profile, interrupter));
+  out.boundary = &job_boundary(out.job, profile, interrupter);
   return out;
-}
-
-// Caps TBB at --threads N (0: all cores) for as long as it lives.
-std::unique_ptr<tbb::global_control> limit_threads(int threads) {
-  if (threads <= 0) return nullptr;
-  return std::make_unique<tbb::global_control>(tbb::global_control::max_allowed_parallelism,
-                                               size_t(threads));
 }
 
 // The terminal side of a model-job command: the --threads cap, the progress bar (Ctrl-C
@@ -354,8 +365,8 @@ int run_preview(const PreviewArgs& args) {
   CliProgress& progress = console.progress;
   const PredictableJob p =
       prepare_predictable_job(args.job, console.interrupter, console.diagnostics);
-  const PreviewImage image =
-      render_preview(p.job, *p.medium, *p.boundary, p.profile, args.render, console.interrupter);
+  const PreviewImage image = render_preview(scene_bounds(p.job.scene), *p.medium, *p.boundary,
+                                            p.profile, args.render, console.interrupter);
 
   RgbImage png;
   png.width = image.width;
@@ -463,8 +474,50 @@ int main(int argc, char** argv) {
   print->add_option("--profile", print_args.profile, "Printer profile name or JSON path")
       ->capture_default_str();
   print->add_option("--out", print_args.out, "Job folder to write")->required();
-  print->add_option("--mode", print_args.mode, "direct (texture in a 0.1 mm shell)")
+  print
+      ->add_option("--mode", print_args.mode,
+                   "compensate (the refinement loop of the paper) or direct (texture in a 0.1 mm "
+                   "shell over white, no compensation)")
       ->capture_default_str();
+  print
+      ->add_option("--iterations", print_args.iterations, "Most refinement iterations (compensate)")
+      ->check(CLI::Range(1, 1000))
+      ->capture_default_str();
+  print
+      ->add_option("--spp", print_args.spp,
+                   "Paths per surface sample and channel in the last iterations (compensate; the "
+                   "first use a quarter of them)")
+      ->check(CLI::Range(uint64_t(2), uint64_t(1) << 20))
+      ->capture_default_str();
+  print
+      ->add_option("--ca", print_args.ca,
+                   "Algorithm 1's darkening scale c_a in (0, 100] (the paper uses 12)")
+      ->check([](const std::string& text) {
+        try {
+          const double v = std::stod(text);
+          return v > 0.0 && v <= 100.0 ? std::string() : std::string("must be in (0, 100]");
+        } catch (...) {
+          return std::string("must be a number in (0, 100]");
+        }
+      })
+      ->capture_default_str();
+  print
+      ->add_option("--converged-de", print_args.converged_de,
+                   "Stop the loop when its mean CIEDE2000 changes less than this (0: run every "
+                   "iteration)")
+      ->check(CLI::Range(0.0, 100.0))
+      ->capture_default_str();
+  print
+      ->add_option("--report-spp", print_args.report_spp,
+                   "Paths per sample and channel of the report's predictions")
+      ->check(CLI::Range(uint64_t(2), uint64_t(1) << 20))
+      ->capture_default_str();
+  print->add_flag("--resume", print_args.resume,
+                  "Continue a killed compensate job from its last finished iteration (the "
+                  "checkpoint in OUT.partial/); refused when the model, profile or settings "
+                  "differ");
+  print->add_flag("--report", print_args.report,
+                  "Predict and report also in direct mode (compensate always reports)");
   print->add_option("--units", print_args.units,
                     "Model units: mm, cm, m, in (default mm; glTF is metres unless given)");
   print->add_option("--scale", print_args.scale, "Scale per model axis SX,SY,SZ (or one factor)");
@@ -620,6 +673,9 @@ int main(int argc, char** argv) {
   demo->add_option("--out", demo_folder, "Folder to write demo.obj, demo.mtl, demo_texture.png")
       ->required();
 
+  ChartArgs chart_args;
+  CLI::App* chart_app = add_chart_command(app, chart_args);
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -663,6 +719,7 @@ int main(int argc, char** argv) {
     }
     if (preview_app->parsed()) return run_preview(preview_args);
     if (predict_app->parsed()) return run_predict(predict_args);
+    if (chart_app->parsed()) return run_chart(chart_args);
     if (demo->parsed()) {
       std::printf("%s\n", write_demo_model(demo_folder).string().c_str());
       return 0;

@@ -8,6 +8,7 @@
 
 #include "core/color/color.h"
 #include "core/common/error.h"
+#include "formats/atomic_output.h"
 
 namespace unscatter {
 
@@ -88,8 +89,7 @@ PredictionSummary write_prediction_report(const fs::path& dir, const SolutionGri
   std::error_code ec;
   if (fs::exists(dir, ec) && !replace)
     throw OutputError(dir.string() + ": already exists (use --force to replace it)");
-  fs::path partial = dir;
-  partial += ".partial";
+  const fs::path partial = partial_path(dir);
   fs::remove_all(partial, ec);
   try {
     fs::create_directories(partial);
@@ -127,8 +127,7 @@ PredictionSummary write_prediction_report(const fs::path& dir, const SolutionGri
       out.flush();
       if (!out) throw OutputError((partial / "report.json").string() + ": write failed");
     }
-    if (fs::exists(dir)) fs::remove_all(dir);
-    fs::rename(partial, dir);
+    commit_partial_folder(partial, dir);
     return s;
   } catch (const fs::filesystem_error& e) {
     fs::remove_all(partial, ec);

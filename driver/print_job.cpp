@@ -1,9 +1,14 @@
 #include "driver/print_job.h"
 
 #include <chrono>
+#include <cstdio>
 #include <fstream>
+#include <sstream>
 
 #include "core/common/error.h"
+#include "driver/chart_measure.h"
+#include "driver/checkpoint.h"
+#include "formats/atomic_output.h"
 #include "formats/mesh_io.h"
 #include "formats/output_format.h"
 #include "formats/png_image.h"
@@ -12,12 +17,6 @@ namespace unscatter {
 namespace {
 
 namespace fs = std::filesystem;
-
-fs::path partial_path(const fs::path& out) {
-  fs::path p = out;
-  p += ".partial";
-  return p;
-}
 
 // Removes the partial folder unless the job reached its end.
 class PartialFolderGuard {
@@ -44,6 +43,32 @@ double seconds_since(std::chrono::steady_clock::time_point start) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 }
 
+// One row per surface sample: where it is, what it should look like and what each solution is
+// predicted to look like (linear RGB), for error maps and for looking into one sample.
+void write_samples_tsv(const fs::path& path, const JobState& job, const SolutionEvaluation& final,
+                       const SolutionEvaluation& direct) {
+  std::ofstream out(path, std::ios::binary);
+  out << "# unscatter report: surface samples, printer frame [mm], linear RGB\n"
+         "sample\tx\ty\tz\tnx\tny\tnz\ttarget_r\ttarget_g\ttarget_b\tmapped_r\tmapped_g\t"
+         "mapped_b\tpredicted_r\tpredicted_g\tpredicted_b\tdirect_r\tdirect_g\tdirect_b\t"
+         "de2000\tdirect_de2000\n";
+  char row[640];
+  for (size_t s = 0; s < job.grid.samples.size(); ++s) {
+    const SurfaceSample& q = job.grid.samples[s];
+    const glm::vec3& m = job.mapped_targets[s];
+    const glm::dvec3 &p = final.predicted[s], &d = direct.predicted[s];
+    std::snprintf(row, sizeof row,
+                  "%zu\t%.4f\t%.4f\t%.4f\t%.3f\t%.3f\t%.3f\t%.5f\t%.5f\t%.5f\t%.5f\t%.5f\t%.5f\t"
+                  "%.5f\t%.5f\t%.5f\t%.5f\t%.5f\t%.5f\t%.3f\t%.3f\n",
+                  s, q.position.x, q.position.y, q.position.z, q.normal.x, q.normal.y, q.normal.z,
+                  q.target.x, q.target.y, q.target.z, m.x, m.y, m.z, p.x, p.y, p.z, d.x, d.y, d.z,
+                  final.delta_e[s], direct.delta_e[s]);
+    out << row;
+  }
+  out.flush();
+  if (!out) throw OutputError(path.string() + ": cannot write");
+}
+
 }  // namespace
 
 PrintJob::PrintJob(const fs::path& model, PrinterProfile profile, JobSettings settings,
@@ -53,7 +78,17 @@ PrintJob::PrintJob(const fs::path& model, PrinterProfile profile, JobSettings se
       profile_(std::move(profile)),
       settings_(settings),
       diagnostics_(diagnostics),
-      scene_(std::make_unique<Scene>(load_mesh(model, diagnostics))) {}
+      scene_(std::make_unique<Scene>(load_mesh(model, diagnostics))) {
+  // A test chart's description beside the model (FILE.chart.json for FILE.glb) goes with the
+  // job and lets the report measure its features.
+  fs::path chart = model;
+  chart.replace_extension(".chart.json");
+  std::error_code ec;
+  if (fs::is_regular_file(chart, ec)) {
+    chart_ = read_chart_description(chart);
+    chart_path_ = chart;
+  }
+}
 
 PrintJob::PrintJob(Scene scene, std::string stem, PrinterProfile profile, JobSettings settings,
                    Diagnostics& diagnostics)
@@ -64,13 +99,184 @@ PrintJob::PrintJob(Scene scene, std::string stem, PrinterProfile profile, JobSet
       diagnostics_(diagnostics),
       scene_(std::make_unique<Scene>(std::move(scene))) {}
 
+void PrintJob::set_output(const fs::path& out, bool force, bool resume) {
+  out_ = out.lexically_normal();
+  force_ = force;
+  resume_ = resume;
+}
+
+JobFingerprint PrintJob::fingerprint() const {
+  JobFingerprint f;
+  std::string model_bytes;
+  {
+    std::ifstream in(model_, std::ios::binary);
+    std::ostringstream all;
+    all << in.rdbuf();
+    model_bytes = all.str();
+  }
+  f.model = fnv1a_hex(model_.filename().string() + "\n" + model_bytes);
+  std::string profile_bytes = profile_.id + "\n";
+  auto add = [&](const void* data, size_t size) {
+    profile_bytes.append(static_cast<const char*>(data), size);
+  };
+  for (const Material& m : profile_.materials) {
+    add(&m.sigma_t, sizeof m.sigma_t);
+    add(&m.albedo, sizeof m.albedo);
+    add(&m.g, sizeof m.g);
+  }
+  if (!profile_.cmykw.nodes.empty())
+    add(profile_.cmykw.nodes.data(), profile_.cmykw.nodes.size() * sizeof(Cmykw));
+  for (const auto& [a, r] : profile_.reflectance_curve) {
+    add(&a, sizeof a);
+    add(&r, sizeof r);
+  }
+  add(&profile_.clear_coat_mm, sizeof profile_.clear_coat_mm);
+  add(&profile_.layer_mm, sizeof profile_.layer_mm);
+  f.profile = fnv1a_hex(profile_bytes);
+  f.settings = settings_json(settings_).dump();
+  return f;
+}
+
 void PrintJob::run(Interrupter& interrupter) {
   if (!scene_) throw Error(model_.string() + ": the job has already run");
   const auto started = std::chrono::steady_clock::now();
-  prepared_ = std::make_unique<PreparedJob>(
+  // Checkpoints live in the job folder's partial sibling: only a compensate job with a folder.
+  checkpointing_ = settings_.mode == PrintMode::Compensate && !out_.empty();
+  const fs::path partial = checkpointing_ ? partial_path(out_) : fs::path();
+  std::optional<RefineLoopState> resumed;
+  JobFingerprint fingerprint;
+  if (checkpointing_) fingerprint = this->fingerprint();
+  if (resume_) {
+    if (!checkpointing_)
+      throw InputError("--resume: only compensate jobs with an output folder resume");
+    std::error_code ec;
+    if (!fs::is_directory(partial, ec))
+      throw InputError(partial.string() + ": no unfinished job to resume (run without --resume)");
+    // Checked before anything is touched: a foreign folder stays as it is.
+    resumed = read_checkpoint(checkpoint_file(partial), fingerprint, kHeaderOnly);
+  } else if (checkpointing_) {
+    std::error_code ec;
+    if (fs::exists(out_, ec) && !force_)
+      throw OutputError(out_.string() + ": already exists (use --force to replace it)");
+    if (fs::exists(partial, ec)) {
+      diagnostics_.warn("warning: removing the unfinished job folder " + partial.string() +
+                        " (use --resume to continue it)");
+      fs::remove_all(partial, ec);
+    }
+  }
+  prepared_ = std::make_unique<JobState>(
       prepare_job(std::move(*scene_), profile_, settings_, interrupter, diagnostics_));
   scene_.reset();
+  if (resumed)
+    prepared_->refine =
+        read_checkpoint(checkpoint_file(partial), fingerprint, prepared_->solution.size());
+
+  // A cancelled or failed job leaves nothing; only a killed one leaves its checkpoint.
+  PartialFolderGuard guard(partial);
+  if (!checkpointing_) guard.commit();
+  const auto refine_started = std::chrono::steady_clock::now();
+  refine_job(
+      *prepared_, profile_, settings_,
+      [&](const RefineLoopState& state) {
+        if (checkpointing_) write_checkpoint(checkpoint_file(partial), fingerprint, state);
+      },
+      interrupter);
+  refine_seconds_ = seconds_since(refine_started);
+  if (settings_.mode == PrintMode::Compensate || settings_.report) evaluate(interrupter);
   run_seconds_ = seconds_since(started);
+  guard.commit();
+}
+
+void PrintJob::evaluate(Interrupter& interrupter) {
+  JobState& job = *prepared_;
+  // A seed apart from the loop's: the report must not grade the loop on the noise it fitted.
+  const std::uint64_t seed = settings_.seed ^ 0x7265706f72740000ull;
+  evaluation_ = evaluate_solution(job, profile_, job.solution, job.halftone, settings_.report_spp,
+                                  seed, interrupter);
+  if (settings_.mode != PrintMode::Direct) {
+    HalftoneOptions direct;
+    direct.colored_shell_mm = settings_.direct_shell_mm;
+    direct_evaluation_ =
+        evaluate_solution(job, profile_, direct_solution(job, settings_.direct_shell_mm), direct,
+                          settings_.report_spp, seed, interrupter);
+  }
+}
+
+nlohmann::json PrintJob::quality_json() const {
+  const SolutionEvaluation& final = *evaluation_;
+  const SolutionEvaluation& direct = direct_evaluation_ ? *direct_evaluation_ : final;
+  nlohmann::json q;
+  q["format"] = "unscatter-report/1";
+  q["model"] = model_.generic_string();
+  q["profile"] = profile_.id;
+  q["mode"] = mode_name(settings_.mode);
+  q["surface_samples"] = prepared_->grid.samples.size();
+  q["mean_de2000"] = final.mean_delta_e;
+  q["p95_de2000"] = final.p95_delta_e;
+  q["direct_mean_de2000"] = direct.mean_delta_e;
+  q["direct_p95_de2000"] = direct.p95_delta_e;
+  q["report_spp"] = settings_.report_spp;
+  q["spp"] = settings_.mode == PrintMode::Compensate ? nlohmann::json(settings_.refine.spp)
+                                                     : nlohmann::json(nullptr);
+  const RefineLoopState& loop = prepared_->refine;
+  q["iterations"] = loop.history.empty() ? 0 : loop.history.back().iteration;
+  nlohmann::json per_iteration = nlohmann::json::array();
+  for (const IterationRecord& r : loop.history) per_iteration.push_back(r.mean_delta_e);
+  q["iteration_mean_de2000"] = per_iteration;
+  q["seconds"] = run_seconds_;
+  q["seconds_breakdown"] = {
+      {"refine", refine_seconds_},
+      {"report_prediction", final.seconds + (direct_evaluation_ ? direct.seconds : 0.0)}};
+  if (!chart_.is_null()) {
+    const UpAxis up = settings_.placement.up;
+    const auto c =
+        chart_line_pair_contrast(chart_, "line_pairs_0p5mm", *prepared_, up, final.predicted);
+    const auto d =
+        chart_line_pair_contrast(chart_, "line_pairs_0p5mm", *prepared_, up, direct.predicted);
+    q["contrast_0p5mm"] = c ? nlohmann::json(*c) : nlohmann::json(nullptr);
+    q["direct_contrast_0p5mm"] = d ? nlohmann::json(*d) : nlohmann::json(nullptr);
+  }
+  q["settings"] = settings_json(settings_);
+  return q;
+}
+
+nlohmann::json settings_json(const JobSettings& s) {
+  nlohmann::json placement = {{"scale", vec_json(s.placement.scale)},
+                              {"up", s.placement.up == UpAxis::X   ? "x"
+                                     : s.placement.up == UpAxis::Z ? "z"
+                                                                   : "y"}};
+  placement["unit_mm"] = s.placement.unit_mm ? nlohmann::json(*s.placement.unit_mm) : nullptr;
+  placement["size_mm"] = s.placement.size_mm ? nlohmann::json(*s.placement.size_mm) : nullptr;
+  return {{"mode", mode_name(s.mode)},
+          {"placement", placement},
+          {"allow_open", s.allow_open},
+          {"seed", s.seed},
+          {"direct_shell_mm", s.direct_shell_mm},
+          {"compensation_depth_mm", s.compensation_depth_mm},
+          {"refine",
+           {{"iterations", s.refine.iterations},
+            {"spp", s.refine.spp},
+            {"start_spp", s.refine.start_spp},
+            {"converged_delta_e", s.refine.converged_delta_e},
+            {"residual_sigma_voxels", s.refine.residual_sigma_voxels},
+            {"c_a", s.refine.parameters.c_a},
+            {"c_p", s.refine.parameters.c_p},
+            {"compression_stop_mm", s.refine.parameters.compression_stop_mm}}}};
+}
+
+nlohmann::json PrintJob::refine_json() const {
+  nlohmann::json iterations = nlohmann::json::array();
+  for (const IterationRecord& r : prepared_->refine.history)
+    iterations.push_back({{"iteration", r.iteration},
+                          {"spp", r.spp},
+                          {"mean_de2000", r.mean_delta_e},
+                          {"p95_de2000", r.p95_delta_e},
+                          {"halftone_seconds", r.halftone_seconds},
+                          {"predict_seconds", r.predict_seconds},
+                          {"refine_seconds", r.refine_seconds}});
+  return {{"iterations", iterations},
+          {"best_iteration", prepared_->refine.best_iteration},
+          {"best_mean_de2000", prepared_->refine.best_mean_delta_e}};
 }
 
 nlohmann::json PrintJob::report() const {
@@ -79,6 +285,7 @@ nlohmann::json PrintJob::report() const {
     report["surface_samples"] = prepared_->grid.samples.size();
     report["solution_voxel_mm"] = prepared_->grid.voxel_mm;
     report["object_mm"] = vec_json(prepared_->object_size_mm);
+    if (prepared_->has(kStepRefined)) report["refine"] = refine_json();
   }
   report["warnings"] = diagnostics_.warnings();
   return report;
@@ -97,15 +304,17 @@ PrintJobResult PrintJob::export_to(const std::string& format_id, const fs::path&
 
   const fs::path partial = partial_path(out);
   std::error_code ec;
-  if (fs::exists(partial)) {
+  const bool ours = checkpointing_ && partial == partial_path(out_);
+  if (!ours && fs::exists(partial)) {
     diagnostics_.warn("warning: removing the unfinished job folder " + partial.string());
     fs::remove_all(partial, ec);
   }
-  if (!fs::create_directories(partial, ec))
+  fs::create_directories(partial, ec);
+  if (!fs::is_directory(partial))
     throw OutputError(partial.string() + ": cannot create folder (" + ec.message() + ")");
   PartialFolderGuard guard(partial);
 
-  const PreparedJob& job = *prepared_;
+  const JobState& job = *prepared_;
   OutputTarget target{partial, stem_, &profile_, job.printer};
   std::unique_ptr<SliceWriter> writer = format.create(target);
   // Counts per slice, summed in slice order afterwards: the totals never depend on scheduling.
@@ -142,6 +351,8 @@ PrintJobResult PrintJob::export_to(const std::string& format_id, const fs::path&
       {"id", profile_.id}, {"name", profile_.name}, {"file", profile_.source.string()}};
   manifest["mode"] = mode_name(settings_.mode);
   manifest["seed"] = settings_.seed;
+  manifest["settings"] = settings_json(settings_);
+  if (job.has(kStepRefined)) manifest["refine"] = refine_json();
   const glm::dvec3 with_coat = job.object_size_mm + glm::dvec3(2.0 * profile_.clear_coat_mm);
   manifest["dimensions_mm"] = {{"object", vec_json(job.object_size_mm)},
                                {"with_clear_coat", vec_json(with_coat)}};
@@ -166,6 +377,17 @@ PrintJobResult PrintJob::export_to(const std::string& format_id, const fs::path&
   manifest["warnings"] = diagnostics_.warnings();
   result.seconds = run_seconds_ + seconds_since(started);
   manifest["seconds"] = {{"run", run_seconds_}, {"export", seconds_since(started)}};
+  if (evaluation_) {
+    std::ofstream file(partial / "report.json");
+    file << quality_json().dump(2) << "\n";
+    if (!file) throw OutputError((partial / "report.json").string() + ": cannot write");
+    write_samples_tsv(partial / "report_samples.tsv", *prepared_, *evaluation_,
+                      direct_evaluation_ ? *direct_evaluation_ : *evaluation_);
+  }
+  if (!chart_path_.empty()) {
+    fs::copy_file(chart_path_, partial / chart_path_.filename(), ec);
+    if (ec) throw OutputError((partial / chart_path_.filename()).string() + ": cannot copy");
+  }
   {
     std::ofstream file(partial / "job.json");
     file << manifest.dump(2) << "\n";
@@ -173,22 +395,9 @@ PrintJobResult PrintJob::export_to(const std::string& format_id, const fs::path&
   }
   interrupter.end();
 
-  // Swap the finished folder in: an old job folder (with --force) is moved aside first, so that
-  // at every moment `out` is either the old complete job or the new one.
-  fs::path old;
-  if (fs::exists(out)) {
-    old = out;
-    old += ".old";
-    fs::remove_all(old, ec);
-    fs::rename(out, old, ec);
-    if (ec) throw OutputError(out.string() + ": cannot replace (" + ec.message() + ")");
-  }
-  fs::rename(partial, out, ec);
-  if (ec)
-    throw OutputError(out.string() + ": cannot rename from " + partial.string() + " (" +
-                      ec.message() + ")");
+  fs::remove_all(partial / "checkpoint", ec);
+  commit_partial_folder(partial, out);
   guard.commit();
-  if (!old.empty()) fs::remove_all(old, ec);
   manifest_ = std::move(manifest);
   return result;
 }

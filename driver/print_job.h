@@ -6,12 +6,15 @@
 #include <filesystem>
 #include <memory>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "core/common/interrupter.h"
+#include "core/job/evaluation.h"
 #include "core/job/job.h"
 #include "core/profile/printer_profile.h"
+#include "driver/checkpoint.h"
 
 namespace unscatter {
 
@@ -26,6 +29,9 @@ struct PrintJobResult {
   double seconds = 0.0;
 };
 
+/// Everything a job needs to be rebuilt, as the manifest records it.
+nlohmann::json settings_json(const JobSettings& settings);
+
 /// One job: created from a model file or an in-memory scene, run, then exported.
 class PrintJob {
  public:
@@ -36,7 +42,12 @@ class PrintJob {
   PrintJob(Scene scene, std::string stem, PrinterProfile profile, JobSettings settings,
            Diagnostics& diagnostics);
 
-  /// Runs the stages up to the solution (checks, placement, voxelize, correspondences, ...).
+  /// Names the job folder before run(): a compensate job then checkpoints every iteration into
+  /// `<out>.partial/`, and with `resume` continues the checkpoint found there (InputError when
+  /// there is none or it is of another model, profile or settings).
+  void set_output(const std::filesystem::path& out, bool force, bool resume);
+  /// Runs the stages up to the final solution (checks, placement, voxelize, gamut map,
+  /// correspondences, initialization and, in compensate mode, the refinement loop).
   void run(Interrupter& interrupter);
   /// Halftones and writes the job folder `out` in output format `format_id`: built in
   /// `<out>.partial/`, renamed at the end, removed on failure or cancellation. An existing `out`
@@ -50,19 +61,34 @@ class PrintJob {
   /// Recorded in the manifest.
   void set_command_line(std::string command_line) { command_line_ = std::move(command_line); }
   const PrinterProfile& profile() const { return profile_; }
+  const JobSettings& settings() const { return settings_; }
+  /// The stages' outputs (null before run()).
+  JobState* state() { return prepared_.get(); }
   bool has_run() const { return prepared_ != nullptr; }
 
  private:
+  nlohmann::json refine_json() const;
+  JobFingerprint fingerprint() const;
+  void evaluate(Interrupter& interrupter);
+  nlohmann::json quality_json() const;
+
   std::filesystem::path model_;
   std::string stem_;
   PrinterProfile profile_;
   JobSettings settings_;
   Diagnostics& diagnostics_;
   std::unique_ptr<Scene> scene_;
-  std::unique_ptr<PreparedJob> prepared_;
+  std::unique_ptr<JobState> prepared_;
   std::string command_line_;
   nlohmann::json manifest_;
   double run_seconds_ = 0.0;
+  double refine_seconds_ = 0.0;
+  std::filesystem::path out_;
+  bool force_ = false, resume_ = false, checkpointing_ = false;
+  nlohmann::json chart_;  ///< the model's FILE.chart.json, when there is one
+  std::filesystem::path chart_path_;
+  std::optional<SolutionEvaluation> evaluation_;         ///< of the printed solution
+  std::optional<SolutionEvaluation> direct_evaluation_;  ///< of the direct mode's solution
 };
 
 }  // namespace unscatter

@@ -16,6 +16,7 @@
 
 #include "core/common/error.h"
 #include "formats/cmykw_table_io.h"
+#include "formats/reflectance_curve_io.h"
 
 namespace unscatter {
 namespace {
@@ -836,6 +837,24 @@ PrinterProfile build_profile(const std::vector<Layer>& chain, const Validator& v
       fail(origin, "mapping.table",
            "table file '" + table.string() + "' has " + std::to_string(p.cmykw.nodes.size()) +
                " nodes for size " + std::to_string(p.cmykw.size));
+    // The curve the table was built with, so the gamut agrees with the mapping: the nearest
+    // layer (the calibrated profile) that names one, relative to that layer's file.
+    for (const Layer& layer : chain) {
+      const auto calibration = layer.doc.find("calibration");
+      if (calibration == layer.doc.end() || !calibration->is_object()) continue;
+      const auto curve = calibration->find("reflectance_curve");
+      if (curve == calibration->end() || !curve->is_string()) continue;
+      fs::path file = curve->get<std::string>();
+      if (file.is_relative()) file = layer.path.parent_path() / file;
+      try {
+        const ReflectanceCurveRows rows = read_reflectance_curve_tsv(file);
+        for (size_t i = 0; i < rows.albedo.size(); ++i)
+          p.reflectance_curve.emplace_back(rows.albedo[i], rows.reflectance[i]);
+      } catch (const std::exception& e) {
+        fail(layer.path, "calibration.reflectance_curve", e.what());
+      }
+      break;
+    }
   }
   return p;
 }

@@ -16,6 +16,7 @@ PACKAGES=(
   nlohmann-json3-dev libcli11-dev libtinyobjloader-dev
   libzip-dev                              # the .gcvf output (a zip of PNG slices)
   help2man dpkg-dev                       # man page from --help; .deb packages
+  chromium                                # headless browser: the report page test opens report.html
 )
 
 missing=()

@@ -158,10 +158,11 @@ TEST(DriverAbi, PrintThroughTheHostWritesGcvf) {
   testing::TempDir dir;
   const fs::path model = make_demo_model(dir.path / "model");
   std::string log;
-  ASSERT_EQ(testing::run_unscatter("print '" + model.string() +
-                                       "' --up z --size-mm 6 --format gcvf --quiet --out '" +
-                                       (dir.path / "job").string() + "'",
-                                   &log),
+  ASSERT_EQ(testing::run_unscatter(
+                "print '" + model.string() +
+                    "' --up z --size-mm 6 --mode direct --format gcvf --quiet --out '" +
+                    (dir.path / "job").string() + "'",
+                &log),
             0)
       << log;
   EXPECT_TRUE(fs::exists(dir.path / "job" / "demo.gcvf"));

@@ -9,6 +9,7 @@
 
 #include "core/color/color.h"
 #include "core/common/error.h"
+#include "core/correspond/nearest_sample.h"
 #include "core/job/job.h"
 #include "formats/mesh_io.h"
 #include "formats/png_image.h"
@@ -68,10 +69,9 @@ void check_direct_print(const fs::path& model, const std::string& extra_args) {
 
   // Re-run the same stages in-process for the distances and nearest samples (same inputs:
   // the same grid) to know which printer voxels lie in the outer 0.1 mm and under which sample.
-  JobSettings settings;
+  JobSettings settings = testing::direct_settings();
   settings.placement.size_mm = 30.0;
-  PreparedJob job =
-      prepare_job(std::move(scene), profile, settings, null_interrupter(), diagnostics);
+  JobState job = prepare_job(std::move(scene), profile, settings, null_interrupter(), diagnostics);
   ASSERT_EQ(job.printer.nz, int(files.size()));
 
   // Samples whose texture is nearly uniform around them (all samples within 4 voxels differ by
@@ -111,7 +111,8 @@ void check_direct_print(const fs::path& model, const std::string& extra_args) {
   std::vector<Tally> tallies(group_of_colour.size());
   std::set<std::array<uint8_t, 3>> colours_seen;
   openvdb::FloatGrid::ConstAccessor sdf(job.grid.sdf->tree());
-  openvdb::Int32Grid::ConstAccessor nearest(job.grid.nearest_sample->tree());
+  const openvdb::Int32Grid::Ptr nearest_grid = compute_nearest_samples(job.grid, 0.3, 0.15);
+  openvdb::Int32Grid::ConstAccessor nearest(nearest_grid->tree());
   const double h = job.grid.voxel_mm;
   int mixing_index[kMixingMaterials];
   for (int m = 0; m < kMixingMaterials; ++m)
@@ -217,8 +218,9 @@ TEST(DirectPrint, MissingTextureWarnsAndPrintsTheFallbackColour) {
                         "f 3 4 8\nf 3 8 7\nf 4 1 5\nf 4 5 8\n";
   std::string log;
   const fs::path out = dir.path / "out";
-  ASSERT_EQ(testing::run_unscatter(
-                "print '" + obj.string() + "' --up z --out '" + out.string() + "' --quiet", &log),
+  ASSERT_EQ(testing::run_unscatter("print '" + obj.string() + "' --up z --mode direct --out '" +
+                                       out.string() + "' --quiet",
+                                   &log),
             0)
       << log;
   EXPECT_NE(log.find("gone.png"), std::string::npos) << log;
@@ -258,7 +260,8 @@ TEST(DirectPrint, SameBytesWithOneAndTwoThreadsAndDemoModelPrints) {
   const std::string model = (dir.path / "model" / "demo.obj").string();
   for (int threads : {1, 2}) {
     const std::string out = (dir.path / ("t" + std::to_string(threads))).string();
-    ASSERT_EQ(testing::run_unscatter("print '" + model + "' --up z --size-mm 8 --quiet --threads " +
+    ASSERT_EQ(testing::run_unscatter("print '" + model +
+                                         "' --up z --size-mm 8 --mode direct --quiet --threads " +
                                          std::to_string(threads) + " --out '" + out + "'",
                                      &log),
               0)

@@ -85,4 +85,15 @@ ScopedEnv::~ScopedEnv() {
     unsetenv(name_);
 }
 
+JobSettings direct_settings() {
+  JobSettings settings;
+  settings.mode = PrintMode::Direct;
+  return settings;
+}
+
+MaterialGrid job_material_grid(const JobState& job, const PrinterProfile& profile) {
+  const openvdb::Vec3SGrid::Ptr solution = job_solution_volume(job);
+  return build_material_grid(job.grid, *solution, job.printer, job.halftone, profile);
+}
+
 }  // namespace unscatter::testing

@@ -7,6 +7,8 @@
 
 #include <gtest/gtest.h>
 
+#include "core/job/job.h"
+#include "core/predict/material_grid.h"
 #include "core/profile/printer_profile.h"
 
 namespace unscatter::testing {
@@ -37,6 +39,11 @@ void write_file(const std::filesystem::path& path, const std::string& text);
 
 /// A shipped profile (e.g. "j750") as `print --profile` finds it, ready to print.
 PrinterProfile shipped_profile(const std::string& name);
+
+/// Job settings of the direct mode (what most engine tests predict: a known, fixed print).
+JobSettings direct_settings();
+/// The job's current solution halftoned into a MaterialGrid.
+MaterialGrid job_material_grid(const JobState& job, const PrinterProfile& profile);
 
 /// Sets (or, with nullopt, unsets) an environment variable for one scope: profile and driver
 /// folders follow the environment, and the tests of one binary share one process.

@@ -91,6 +91,30 @@ glm::dvec3 linear_rgb_to_lab(const glm::dvec3& rgb) {
   return xyz_to_lab(linear_rgb_to_xyz(rgb));
 }
 
+glm::dvec3 lab_to_xyz(const glm::dvec3& lab) {
+  // Inverse of lab_f: cube above the knee, the linear segment below it.
+  auto f_inverse = [](double f) {
+    constexpr double delta = 6.0 / 29.0;
+    return f > delta ? f * f * f : 3.0 * delta * delta * (f - 4.0 / 29.0);
+  };
+  const double fy = (lab.x + 16.0) / 116.0;
+  return {kWhiteX * f_inverse(fy + lab.y / 500.0), kWhiteY * f_inverse(fy),
+          kWhiteZ * f_inverse(fy - lab.z / 200.0)};
+}
+
+glm::dvec3 lab_to_linear_rgb(const glm::dvec3& lab) {
+  static const glm::dmat3 xyz_to_rgb = glm::inverse([] {
+    glm::dmat3 m;
+    for (int i = 0; i < 3; ++i) {
+      glm::dvec3 e(0.0);
+      e[i] = 1.0;
+      m[i] = linear_rgb_to_xyz(e);
+    }
+    return m;
+  }());
+  return xyz_to_rgb * lab_to_xyz(lab);
+}
+
 double ciede2000(const glm::dvec3& lab1, const glm::dvec3& lab2) {
   // Variable names follow Sharma, Wu & Dalal (2005), Eqs. 2-22.
   const double L1 = lab1.x, a1 = lab1.y, b1 = lab1.z;

@@ -19,6 +19,10 @@ glm::dvec3 linear_rgb_to_xyz(const glm::dvec3& rgb);
 glm::dvec3 xyz_to_lab(const glm::dvec3& xyz);
 /// Linear RGB to CIELAB (D65).
 glm::dvec3 linear_rgb_to_lab(const glm::dvec3& rgb);
+/// CIELAB (D65) to CIE XYZ, the inverse of xyz_to_lab.
+glm::dvec3 lab_to_xyz(const glm::dvec3& lab);
+/// CIELAB (D65) to linear RGB (not clamped: colours outside the sRGB gamut leave [0, 1]).
+glm::dvec3 lab_to_linear_rgb(const glm::dvec3& lab);
 
 /// CIEDE2000 colour difference between two CIELAB colours (kL = kC = kH = 1).
 double ciede2000(const glm::dvec3& lab1, const glm::dvec3& lab2);

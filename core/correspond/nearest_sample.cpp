@@ -50,13 +50,13 @@ std::vector<int> closest_neighbour_samples(const SolutionGrid& grid,
 
 }  // namespace
 
-void compute_nearest_samples(SolutionGrid& grid, double max_depth_mm, double max_height_mm,
-                             Interrupter& interrupter) {
+openvdb::Int32Grid::Ptr compute_nearest_samples(const SolutionGrid& grid, double max_depth_mm,
+                                                double max_height_mm, Interrupter& interrupter) {
   const double h = grid.voxel_mm;
-  grid.nearest_sample = openvdb::Int32Grid::create(-1);
-  grid.nearest_sample->setTransform(grid.sdf->transform().copy());
-  grid.nearest_sample->setName("nearest_surface_sample");
-  auto& index_tree = grid.nearest_sample->tree();
+  openvdb::Int32Grid::Ptr nearest = openvdb::Int32Grid::create(-1);
+  nearest->setTransform(grid.sdf->transform().copy());
+  nearest->setName("nearest_surface_sample");
+  auto& index_tree = nearest->tree();
 
   std::vector<openvdb::Coord> front;
   front.reserve(grid.samples.size());
@@ -98,6 +98,7 @@ void compute_nearest_samples(SolutionGrid& grid, double max_depth_mm, double max
   // from another direction brought a closer sample).
   const std::vector<int> choice = closest_neighbour_samples(grid, index_tree, assigned);
   for (size_t i = 0; i < assigned.size(); ++i) index_tree.setValue(assigned[i], choice[i]);
+  return nearest;
 }
 
 }  // namespace unscatter

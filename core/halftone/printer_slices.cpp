@@ -38,8 +38,9 @@ PrinterGrid make_printer_grid(const glm::dvec3& object_size_mm, const PrinterPro
   return grid;
 }
 
-MaterialSlice halftone_slice(const SolutionGrid& grid, const PrinterProfile& profile,
-                             const PrinterGrid& printer, const HalftoneOptions& options, int k) {
+MaterialSlice halftone_slice(const SolutionGrid& grid, const openvdb::Vec3SGrid& solution_grid,
+                             const PrinterProfile& profile, const PrinterGrid& printer,
+                             const HalftoneOptions& options, int k) {
   MaterialSlice slice;
   slice.index = k;
   slice.width = printer.nx;
@@ -56,7 +57,7 @@ MaterialSlice halftone_slice(const SolutionGrid& grid, const PrinterProfile& pro
   const double z_index = (k + 0.5) * printer.layer_mm * inv_h;
   const double coat = profile.clear_coat_mm;
   openvdb::FloatGrid::ConstAccessor sdf(grid.sdf->tree());
-  openvdb::Vec3SGrid::ConstAccessor solution(grid.solution->tree());
+  openvdb::Vec3SGrid::ConstAccessor solution(solution_grid.tree());
   const Cmykw white{0, 0, 0, 0, 1};
 
   std::vector<Cmykw> desired(pixels);
@@ -94,16 +95,17 @@ MaterialSlice halftone_slice(const SolutionGrid& grid, const PrinterProfile& pro
   return slice;
 }
 
-void halftone_slices(const SolutionGrid& grid, const PrinterProfile& profile,
-                     const PrinterGrid& printer, const HalftoneOptions& options,
-                     const SliceSink& sink, Interrupter& interrupter) {
+void halftone_slices(const SolutionGrid& grid, const openvdb::Vec3SGrid& solution,
+                     const PrinterProfile& profile, const PrinterGrid& printer,
+                     const HalftoneOptions& options, const SliceSink& sink,
+                     Interrupter& interrupter) {
   interrupter.start("halftone");
   std::atomic<int> done{0};
   std::atomic<bool> cancelled{false};
   std::mutex progress_mutex;
   tbb::parallel_for(0, printer.nz, [&](int k) {
     if (cancelled.load()) return;
-    sink(halftone_slice(grid, profile, printer, options, k));
+    sink(halftone_slice(grid, solution, profile, printer, options, k));
     const int finished = ++done;
     std::lock_guard<std::mutex> lock(progress_mutex);
     if (interrupter.wasInterrupted(int(100LL * finished / printer.nz))) cancelled = true;

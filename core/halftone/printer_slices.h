@@ -49,15 +49,18 @@ struct HalftoneOptions {
 /// and in no particular order; must be thread-safe.
 using SliceSink = std::function<void(const MaterialSlice&)>;
 
-/// Halftones every slice of `printer` from the solution grid (sdf and solution colour) and hands
-/// it to `sink`. Each slice depends only on the inputs, so the result does not depend on the
-/// thread count. Throws CancelledError when the interrupter asks to stop.
-void halftone_slices(const SolutionGrid& grid, const PrinterProfile& profile,
-                     const PrinterGrid& printer, const HalftoneOptions& options,
-                     const SliceSink& sink, Interrupter& interrupter = null_interrupter());
+/// Halftones every slice of `printer` from the solution grid's signed distance and the solution
+/// colour `solution` (linear RGB on the same transform) and hands it to `sink`. Each slice depends
+/// only on the inputs, so the result does not depend on the thread count. Throws CancelledError
+/// when the interrupter asks to stop.
+void halftone_slices(const SolutionGrid& grid, const openvdb::Vec3SGrid& solution,
+                     const PrinterProfile& profile, const PrinterGrid& printer,
+                     const HalftoneOptions& options, const SliceSink& sink,
+                     Interrupter& interrupter = null_interrupter());
 
 /// Halftones a single slice (exposed for tests and for streaming consumers).
-MaterialSlice halftone_slice(const SolutionGrid& grid, const PrinterProfile& profile,
-                             const PrinterGrid& printer, const HalftoneOptions& options, int k);
+MaterialSlice halftone_slice(const SolutionGrid& grid, const openvdb::Vec3SGrid& solution,
+                             const PrinterProfile& profile, const PrinterGrid& printer,
+                             const HalftoneOptions& options, int k);
 
 }  // namespace unscatter

@@ -6,7 +6,7 @@
 
 #include "core/common/error.h"
 #include "core/correspond/nearest_sample.h"
-#include "core/refine/initialize.h"
+#include "core/halftone/cmykw_mixture.h"
 #include "core/voxelize/voxelize.h"
 
 namespace unscatter {
@@ -15,8 +15,23 @@ const char* mode_name(PrintMode mode) {
   switch (mode) {
     case PrintMode::Direct:
       return "direct";
+    case PrintMode::Compensate:
+      return "compensate";
   }
   return "unknown";
+}
+
+PrintMode parse_mode(const std::string& name) {
+  if (name == "direct") return PrintMode::Direct;
+  if (name == "compensate") return PrintMode::Compensate;
+  throw InputError("--mode: '" + name + "' is not a mode (modes: compensate, direct)");
+}
+
+PrinterGamut profile_gamut(const PrinterProfile& profile) {
+  const ReflectanceCurve curve = profile.reflectance_curve.empty()
+                                     ? ReflectanceCurve::eq4()
+                                     : ReflectanceCurve::from_table(profile.reflectance_curve);
+  return PrinterGamut::from_profile(profile, curve);
 }
 
 namespace {
@@ -29,68 +44,121 @@ std::string format_mm(const glm::dvec3& v) {
 
 }  // namespace
 
-PreparedJob prepare_job(Scene scene, const PrinterProfile& profile, const JobSettings& settings,
-                        Interrupter& interrupter, Diagnostics& diagnostics) {
-  PreparedJob job;
-  if (scene.triangles.empty()) throw InputError(scene.source_path + ": no triangles");
+JobState prepare_job(Scene scene, const PrinterProfile& profile, const JobSettings& settings,
+                     Interrupter& interrupter, Diagnostics& diagnostics) {
+  JobState job;
+  job.scene = std::move(scene);
+  Scene& placed = job.scene;
+  if (placed.triangles.empty()) throw InputError(placed.source_path + ": no triangles");
 
   interrupter.start("check mesh");
-  job.object_size_mm = place_in_printer_frame(scene, settings.placement, profile.clear_coat_mm);
-  job.welded = weld_mesh(scene);
+  job.object_size_mm = place_in_printer_frame(placed, settings.placement, profile.clear_coat_mm);
+  job.welded = weld_mesh(placed);
   if (job.welded.open_edges > 0) {
-    const std::string problem = scene.source_path +
+    const std::string problem = placed.source_path +
                                 ": mesh is not closed: " + std::to_string(job.welded.open_edges) +
                                 " open edges after welding coincident vertices";
     if (!settings.allow_open) throw InputError(problem + " (use --allow-open to print anyway)");
     diagnostics.warn("warning: " + problem + "; printing anyway (--allow-open)");
   }
   if (job.welded.nonmanifold_edges > 0)
-    diagnostics.warn("warning: " + scene.source_path + ": " +
+    diagnostics.warn("warning: " + placed.source_path + ": " +
                      std::to_string(job.welded.nonmanifold_edges) +
                      " non-manifold edges (used by more than two triangles)");
-  if (orient_outward(scene, job.welded))
-    diagnostics.warn("warning: " + scene.source_path +
+  if (orient_outward(placed, job.welded))
+    diagnostics.warn("warning: " + placed.source_path +
                      ": triangles or normals faced inwards; flipped them");
   interrupter.end();
 
   const glm::dvec3 with_coat = job.object_size_mm + glm::dvec3(2.0 * profile.clear_coat_mm);
   const glm::dvec3 tray(profile.tray_mm[0], profile.tray_mm[1], profile.tray_mm[2]);
   if (with_coat.x > tray.x || with_coat.y > tray.y || with_coat.z > tray.z)
-    throw InputError(scene.source_path + ": object is " + format_mm(with_coat) +
+    throw InputError(placed.source_path + ": object is " + format_mm(with_coat) +
                      " with its clear coat, larger than the tray of " + profile.id + " (" +
                      format_mm(tray) + "); use --size-mm or --scale");
   if (with_coat.x <= 0.0 || with_coat.y <= 0.0 || with_coat.z <= 0.0 ||
       std::min(job.object_size_mm.x, std::min(job.object_size_mm.y, job.object_size_mm.z)) <= 0.0)
-    throw InputError(scene.source_path + ": object is flat (" + format_mm(job.object_size_mm) +
+    throw InputError(placed.source_path + ": object is flat (" + format_mm(job.object_size_mm) +
                      "): a print needs volume");
 
-  const double h = profile.solution_voxel_mm();
-  VoxelizeOptions voxelize_options;
-  voxelize_options.voxel_mm = h;
-  // Outside: the clear coat plus two voxels for interpolation; inside: the colour shell.
-  voxelize_options.exterior_band_mm = profile.clear_coat_mm + 2.0 * h;
-  voxelize_options.interior_band_mm = settings.direct_shell_mm + 3.0 * h;
-  job.grid = voxelize(scene, job.welded, voxelize_options, interrupter);
+  job.coat_mm = profile.clear_coat_mm;
+  job.printer = make_printer_grid(job.object_size_mm, profile);
+  job.done |= kStepPlaced;
 
-  interrupter.start("correspond");
+  const double h = profile.solution_voxel_mm();
+  const bool compensate = settings.mode == PrintMode::Compensate;
   // Colour must reach every solution voxel a shell printer voxel interpolates from.
   const double shell_support = settings.direct_shell_mm + 1.5 * h;
-  compute_nearest_samples(job.grid, shell_support, 1.5 * h, interrupter);
+  const double depth = compensate ? settings.compensation_depth_mm : shell_support;
+  VoxelizeOptions voxelize_options;
+  voxelize_options.voxel_mm = h;
+  // Outside: the clear coat plus two voxels for interpolation; inside: the deepest layer plus
+  // what interpolation needs.
+  voxelize_options.exterior_band_mm = profile.clear_coat_mm + 2.0 * h;
+  voxelize_options.interior_band_mm = depth + 3.0 * h;
+  job.grid = voxelize(job.scene, job.welded, voxelize_options, interrupter);
+  job.done |= kStepVoxelized;
+
+  interrupter.start("gamut map");
+  job.gamut = profile_gamut(profile);
+  job.mapped_targets.resize(job.grid.samples.size());
+  for (size_t s = 0; s < job.grid.samples.size(); ++s)
+    job.mapped_targets[s] =
+        glm::vec3(job.gamut.map_linear_rgb(glm::dvec3(job.grid.samples[s].target)));
+  job.done |= kStepGamutMapped;
   interrupter.end();
+
+  interrupter.start("correspond");
+  const openvdb::Int32Grid::Ptr nearest =
+      compute_nearest_samples(job.grid, depth + h, 1.5 * h, interrupter);
+  interrupter.end();
+  job.correspondences =
+      compute_iso_layers(job.grid, job.scene, *nearest, depth, 1.5 * h, interrupter);
+  job.done |= kStepCorresponded;
 
   interrupter.start("initialize");
-  initialize_solution(job.grid, shell_support);
-  job.halftone.colored_shell_mm = settings.direct_shell_mm;
+  // Direct mode prints what the texture says, as printer software does; compensation starts
+  // from the targets mapped into the gamut (§5.5).
+  std::vector<glm::vec3> original(job.grid.samples.size());
+  for (size_t s = 0; s < original.size(); ++s) original[s] = job.grid.samples[s].target;
+  job.solution = initialize_solution(job.correspondences,
+                                     compensate ? job.mapped_targets : original, shell_support);
+  job.refine.values = job.solution;
+  if (!compensate) job.halftone.colored_shell_mm = settings.direct_shell_mm;
+  job.done |= kStepInitialized;
   interrupter.end();
-
-  job.printer = make_printer_grid(job.object_size_mm, profile);
-  job.scene = std::move(scene);
   return job;
 }
 
-void halftone_job(const PreparedJob& job, const PrinterProfile& profile, const SliceSink& sink,
+const Boundary& job_boundary(JobState& job, const PrinterProfile& profile,
+                             Interrupter& interrupter) {
+  if (!job.boundary)
+    job.boundary = std::make_unique<Boundary>(job.grid, profile.clear_coat_mm, interrupter);
+  return *job.boundary;
+}
+
+void refine_job(JobState& job, const PrinterProfile& profile, const JobSettings& settings,
+                const std::function<void(const RefineLoopState&)>& after_iteration,
+                Interrupter& interrupter) {
+  if (settings.mode != PrintMode::Compensate) return;
+  if (!job.has(kStepInitialized)) throw Error("refine: the job is not prepared");
+  const Boundary& boundary = job_boundary(job, profile, interrupter);
+  RefineLoopSettings loop = settings.refine;
+  loop.seed = settings.seed;
+  run_refine_loop(job.grid, job.correspondences, job.mapped_targets, boundary, job.printer, profile,
+                  loop, job.refine, after_iteration, interrupter);
+  job.solution = job.refine.best;
+  job.done |= kStepRefined;
+}
+
+openvdb::Vec3SGrid::Ptr job_solution_volume(const JobState& job) {
+  return solution_volume(job.grid, job.correspondences, job.solution);
+}
+
+void halftone_job(const JobState& job, const PrinterProfile& profile, const SliceSink& sink,
                   Interrupter& interrupter) {
-  halftone_slices(job.grid, profile, job.printer, job.halftone, sink, interrupter);
+  const openvdb::Vec3SGrid::Ptr volume = job_solution_volume(job);
+  halftone_slices(job.grid, *volume, profile, job.printer, job.halftone, sink, interrupter);
 }
 
 }  // namespace unscatter

@@ -1,13 +1,23 @@
 #pragma once
 // A print job's stages wired in order (DESIGN section 1): scene -> checks and placement ->
-// voxelize -> correspondences -> solution -> halftoned slices. No files here: the driver reads
-// the model and writes the slices through formats/.
+// voxelize -> gamut map -> correspond -> initialize -> [refine loop] -> halftoned slices. The
+// job owns every stage's output under the stage's name and marks each step done; the stages
+// themselves take their inputs and return their outputs. No files here: the driver reads the
+// model and writes the slices through formats/.
 #include <cstdint>
+#include <functional>
+#include <memory>
 #include <string>
+#include <vector>
 
 #include "core/common/interrupter.h"
+#include "core/correspond/iso_layers.h"
+#include "core/gamut/printer_gamut.h"
 #include "core/halftone/printer_slices.h"
+#include "core/predict/boundary.h"
 #include "core/profile/printer_profile.h"
+#include "core/refine/initialize.h"
+#include "core/refine/refine_loop.h"
 #include "core/scene/mesh_topology.h"
 #include "core/scene/placement.h"
 #include "core/scene/scene.h"
@@ -17,38 +27,89 @@ namespace unscatter {
 
 /// How the job arranges materials.
 enum class PrintMode {
-  Direct  ///< texture colour in a 0.1 mm shell over a white core, no compensation
+  Direct,     ///< texture colour in a 0.1 mm shell over a white core, no compensation
+  Compensate  ///< the refinement loop of §5.5 over iso-layers down to 3 mm
 };
 
 /// Name of a mode as the command line writes it.
 const char* mode_name(PrintMode mode);
+/// The mode of a name; throws InputError naming the modes for an unknown one.
+PrintMode parse_mode(const std::string& name);
 
 /// Everything that decides the job's result besides the model and the profile.
 struct JobSettings {
-  PrintMode mode = PrintMode::Direct;
+  PrintMode mode = PrintMode::Compensate;
   PlacementOptions placement;
   bool allow_open = false;       ///< print meshes that are not closed
   uint64_t seed = 0;             ///< for the Monte Carlo stages
-  double direct_shell_mm = 0.1;  ///< colour shell depth of the direct mode
+  double direct_shell_mm = 0.1;  ///< colour shell depth of the direct mode and the initialization
+  double compensation_depth_mm = 3.0;  ///< deepest iso-layer of the compensation (§5.2)
+  RefineLoopSettings refine;           ///< the loop (compensate mode)
+  bool report = false;  ///< predict and report also in direct mode (compensate always does)
+  std::uint64_t report_spp = 128;  ///< paths per sample and channel of the report's predictions
 };
 
-/// The job after every stage up to the solution; halftone_job() turns it into slices.
-struct PreparedJob {
+/// Steps of a job in order; JobState::done has one bit per finished step.
+enum JobStep : uint32_t {
+  kStepPlaced = 1u << 0,
+  kStepVoxelized = 1u << 1,
+  kStepGamutMapped = 1u << 2,
+  kStepCorresponded = 1u << 3,
+  kStepInitialized = 1u << 4,
+  kStepRefined = 1u << 5,
+};
+
+/// Every stage's output, under the stage's name.
+struct JobState {
+  // placement
   Scene scene;  ///< placed in the printer frame [mm]
   WeldedMesh welded;
   glm::dvec3 object_size_mm{0.0};  ///< without the coat
-  SolutionGrid grid;
+  double coat_mm = 0.0;            ///< the object's box starts at (coat, coat, coat)
   PrinterGrid printer;
-  HalftoneOptions halftone;
+  // voxelize
+  SolutionGrid grid;  ///< geometry and surface samples (with the original targets)
+  // gamut map
+  PrinterGamut gamut;
+  std::vector<glm::vec3> mapped_targets;  ///< per surface sample, inside the printer gamut
+  // correspond
+  Correspondences correspondences;
+  // the boundary the predictor walks against: built once, never changes between iterations
+  std::unique_ptr<Boundary> boundary;
+  // initialize, then refine
+  SolutionValues solution;
+  RefineLoopState refine;
+  HalftoneOptions halftone;  ///< how the final solution is halftoned
+
+  uint32_t done = 0;
+  bool has(JobStep step) const { return (done & step) != 0; }
 };
 
-/// Checks and places the scene and runs the stages up to the solution. Throws InputError for a
-/// mesh that is open (unless allowed) or larger than the tray, CancelledError on interruption.
-PreparedJob prepare_job(Scene scene, const PrinterProfile& profile, const JobSettings& settings,
-                        Interrupter& interrupter, Diagnostics& diagnostics);
+/// Checks and places the scene and runs the stages up to the initial solution. Throws
+/// InputError for a mesh that is open (unless allowed) or larger than the tray, CancelledError
+/// on interruption.
+JobState prepare_job(Scene scene, const PrinterProfile& profile, const JobSettings& settings,
+                     Interrupter& interrupter, Diagnostics& diagnostics);
 
-/// Halftones the prepared job slice by slice into `sink` (see halftone_slices).
-void halftone_job(const PreparedJob& job, const PrinterProfile& profile, const SliceSink& sink,
+/// The coat boundary of the job (built on first use and kept).
+const Boundary& job_boundary(JobState& job, const PrinterProfile& profile,
+                             Interrupter& interrupter = null_interrupter());
+
+/// Runs (or resumes, from job.refine) the refinement loop of a compensate job; afterwards
+/// job.solution is the loop's best solution. `after_iteration` sees the loop state after each
+/// iteration (checkpoints). No-op for direct mode.
+void refine_job(JobState& job, const PrinterProfile& profile, const JobSettings& settings,
+                const std::function<void(const RefineLoopState&)>& after_iteration,
+                Interrupter& interrupter);
+
+/// The job's current solution as the volume the halftone reads.
+openvdb::Vec3SGrid::Ptr job_solution_volume(const JobState& job);
+
+/// Halftones the job's solution slice by slice into `sink` (see halftone_slices).
+void halftone_job(const JobState& job, const PrinterProfile& profile, const SliceSink& sink,
                   Interrupter& interrupter);
+
+/// The gamut of the profile's mixtures (its Monte Carlo curve, else Eq. 4).
+PrinterGamut profile_gamut(const PrinterProfile& profile);
 
 }  // namespace unscatter

@@ -15,7 +15,6 @@
 #include <vector>
 
 #include "core/common/error.h"
-#include "core/job/job.h"
 
 namespace unscatter {
 
@@ -532,11 +531,6 @@ glm::dvec3 Boundary::bounds_min() const {
 }
 glm::dvec3 Boundary::bounds_max() const {
   return impl_->hi;
-}
-
-Boundary build_boundary(const PreparedJob& job, const PrinterProfile& profile,
-                        Interrupter& interrupter) {
-  return Boundary(job.grid, profile.clear_coat_mm, interrupter);
 }
 
 }  // namespace unscatter

@@ -17,7 +17,6 @@
 
 namespace unscatter {
 
-struct PreparedJob;
 
 /// Where a ray meets the boundary.
 struct BoundaryCrossing {
@@ -110,9 +109,5 @@ class Boundary {
   struct Impl;
   std::unique_ptr<Impl> impl_;
 };
-
-/// The boundary of a prepared job: its solution grid's level set at the profile's clear coat.
-Boundary build_boundary(const PreparedJob& job, const PrinterProfile& profile,
-                        Interrupter& interrupter = null_interrupter());
 
 }  // namespace unscatter

@@ -31,13 +31,13 @@ class SphereBoundary : public ::testing::Test {
   static void SetUpTestSuite() {
     profile_ = new PrinterProfile(testing::shipped_profile("j750"));
     Diagnostics diagnostics;
-    JobSettings settings;
-    job_ = new PreparedJob(prepare_job(testing::make_icosphere(kRadius, glm::dvec3(0.0), 5),
+    JobSettings settings = testing::direct_settings();
+    job_ = new JobState(prepare_job(testing::make_icosphere(kRadius, glm::dvec3(0.0), 5),
                                        *profile_, settings, null_interrupter(), diagnostics));
     // The icosphere is symmetric in each axis, so its placed bounds are centred on it.
     const Bounds b = scene_bounds(job_->scene);
     centre_ = 0.5 * (b.min + b.max);
-    boundary_ = new Boundary(build_boundary(*job_, *profile_));
+    boundary_ = new Boundary(Boundary((*job_).grid, (*profile_).clear_coat_mm));
   }
   static void TearDownTestSuite() {
     delete boundary_;
@@ -47,7 +47,7 @@ class SphereBoundary : public ::testing::Test {
   static double coat() { return profile_->clear_coat_mm; }
 
   static inline PrinterProfile* profile_ = nullptr;
-  static inline PreparedJob* job_ = nullptr;
+  static inline JobState* job_ = nullptr;
   static inline Boundary* boundary_ = nullptr;
   static inline glm::dvec3 centre_{0.0};
 };
@@ -222,7 +222,7 @@ TEST_F(SphereBoundary, ConcurrentQueriesAgreeWithSerialOnes) {
 }
 
 TEST_F(SphereBoundary, MovesKeepTheScene) {
-  Boundary moved = build_boundary(*job_, *profile_);
+  Boundary moved = Boundary((*job_).grid, (*profile_).clear_coat_mm);
   Boundary other(std::move(moved));
   const auto hit = other.intersect(centre_, glm::dvec3(1, 0, 0));
   ASSERT_TRUE(hit.has_value());
@@ -260,11 +260,11 @@ TEST(DuckBoundary, ClearanceNeverExceedsTheDistanceToTheMesh) {
   UNSCATTER_SHARED_DATA(data);
   const PrinterProfile profile = testing::shipped_profile("j750");
   Diagnostics diagnostics;
-  JobSettings settings;
+  JobSettings settings = testing::direct_settings();
   settings.placement.size_mm = 6.0;
-  const PreparedJob job = prepare_job(load_mesh(data / "meshes/duck/Duck.glb", diagnostics),
+  const JobState job = prepare_job(load_mesh(data / "meshes/duck/Duck.glb", diagnostics),
                                       profile, settings, null_interrupter(), diagnostics);
-  const Boundary boundary = build_boundary(job, profile);
+  const Boundary boundary = Boundary(job.grid, profile.clear_coat_mm);
   std::mt19937_64 rng(3);
   std::uniform_real_distribution<double> unit(0.0, 1.0);
   const glm::dvec3 lo = boundary.bounds_min(), size = boundary.bounds_max() - lo;

@@ -37,10 +37,10 @@ struct EdgeProfile {
 // under the top surface; returns the prediction along the top face across the edge.
 EdgeProfile predict_edge(double depth_mm) {
   const PrinterProfile profile = testing::shipped_profile("j750");
-  JobSettings settings;
+  JobSettings settings = testing::direct_settings();
   settings.placement.up = UpAxis::Z;
   Diagnostics diagnostics;
-  const PreparedJob job =
+  const JobState job =
       prepare_job(make_box(3.0, 1.2, 1.5), profile, settings, null_interrupter(), diagnostics);
   const int white = profile.material_index(MaterialRole::White);
   const int black = profile.material_index(MaterialRole::Black);
@@ -48,7 +48,7 @@ EdgeProfile predict_edge(double depth_mm) {
   const double top = coat + 1.5, middle = coat + 1.5;  // box from coat to coat + size
   MaterialGridBuilder builder(job.printer, profile);
   for (int k = 0; k < job.printer.nz; ++k) {
-    MaterialSlice slice = halftone_slice(job.grid, profile, job.printer, job.halftone, k);
+    MaterialSlice slice = halftone_slice(job.grid, *job_solution_volume(job), profile, job.printer, job.halftone, k);
     const double z = (k + 0.5) * job.printer.layer_mm;
     const double depth = top - z;
     for (int row = 0; row < slice.height; ++row)
@@ -63,7 +63,7 @@ EdgeProfile predict_edge(double depth_mm) {
     builder.add(slice);
   }
   const MaterialGrid medium = builder.finish();
-  const Boundary boundary = build_boundary(job, profile);
+  const Boundary boundary = Boundary(job.grid, profile.clear_coat_mm);
   SurfacePredictionOptions options;
   options.spp = 96;
   const SurfacePrediction prediction =

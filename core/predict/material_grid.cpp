@@ -6,7 +6,6 @@
 #include <string>
 
 #include "core/common/error.h"
-#include "core/job/job.h"
 
 namespace unscatter {
 
@@ -274,10 +273,11 @@ void MaterialGridBuilder::compute_brick_reach() {
   }
 }
 
-MaterialGrid build_material_grid(const PreparedJob& job, const PrinterProfile& profile,
-                                 Interrupter& interrupter) {
-  MaterialGridBuilder builder(job.printer, profile);
-  halftone_job(job, profile, builder.sink(), interrupter);
+MaterialGrid build_material_grid(const SolutionGrid& grid, const openvdb::Vec3SGrid& solution,
+                                 const PrinterGrid& printer, const HalftoneOptions& options,
+                                 const PrinterProfile& profile, Interrupter& interrupter) {
+  MaterialGridBuilder builder(printer, profile);
+  halftone_slices(grid, solution, profile, printer, options, builder.sink(), interrupter);
   return builder.finish();
 }
 

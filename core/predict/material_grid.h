@@ -18,8 +18,6 @@
 
 namespace unscatter {
 
-struct PreparedJob;
-
 /// Optical coefficients of one label, per R, G, B channel [1/mm].
 struct LabelOptics {
   glm::dvec3 sigma_t{0.0};  ///< extinction
@@ -172,8 +170,11 @@ class MaterialGridBuilder {
   int material_count_ = 0;
 };
 
-/// Halftones the prepared job (halftone_job) straight into a MaterialGrid.
-MaterialGrid build_material_grid(const PreparedJob& job, const PrinterProfile& profile,
+/// Halftones `solution` over the geometry of `grid` onto `printer` (halftone_slices) straight
+/// into a MaterialGrid: what the predictor walks through.
+MaterialGrid build_material_grid(const SolutionGrid& grid, const openvdb::Vec3SGrid& solution,
+                                 const PrinterGrid& printer, const HalftoneOptions& options,
+                                 const PrinterProfile& profile,
                                  Interrupter& interrupter = null_interrupter());
 
 }  // namespace unscatter

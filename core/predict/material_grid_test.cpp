@@ -37,8 +37,8 @@ class SphereMedium : public ::testing::Test {
           glm::mix(glm::vec3(0.8f, 0.3f, 0.02f), glm::vec3(0.02f, 0.04f, 0.3f), t));
     }
     Diagnostics diagnostics;
-    JobSettings settings;
-    job_ = new PreparedJob(
+    JobSettings settings = testing::direct_settings();
+    job_ = new JobState(
         prepare_job(std::move(scene), *profile_, settings, null_interrupter(), diagnostics));
     const Bounds b = scene_bounds(job_->scene);
     centre_ = 0.5 * (b.min + b.max);
@@ -51,7 +51,7 @@ class SphereMedium : public ::testing::Test {
           (*slices_)[size_t(s.index)] = s;
         },
         null_interrupter());
-    grid_ = new MaterialGrid(build_material_grid(*job_, *profile_));
+    grid_ = new MaterialGrid(testing::job_material_grid(*job_, *profile_));
   }
   static void TearDownTestSuite() {
     delete grid_;
@@ -73,7 +73,7 @@ class SphereMedium : public ::testing::Test {
   }
 
   static inline PrinterProfile* profile_ = nullptr;
-  static inline PreparedJob* job_ = nullptr;
+  static inline JobState* job_ = nullptr;
   static inline std::vector<MaterialSlice>* slices_ = nullptr;
   static inline MaterialGrid* grid_ = nullptr;
   static inline glm::dvec3 centre_{0.0};

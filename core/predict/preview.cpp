@@ -12,7 +12,6 @@
 #include "core/color/color.h"
 #include "core/common/error.h"
 #include "core/common/parallel_waves.h"
-#include "core/job/job.h"
 #include "core/predict/fresnel.h"
 #include "core/predict/print_walk.h"
 #include "core/predict/rng.h"
@@ -36,7 +35,7 @@ std::array<std::uint8_t, 3> PreviewImage::srgb8(int x, int y) const {
   return out;
 }
 
-PreviewImage render_preview(const PreparedJob& job, const MaterialGrid& medium,
+PreviewImage render_preview(const Bounds& object, const MaterialGrid& medium,
                             const Boundary& boundary, const PrinterProfile& profile,
                             const PreviewOptions& options, Interrupter& interrupter) {
   const auto started = std::chrono::steady_clock::now();
@@ -49,7 +48,6 @@ PreviewImage render_preview(const PreparedJob& job, const MaterialGrid& medium,
 
   // Camera: looks at the object's box centre from the asked direction, far enough that the
   // boundary's bounding sphere fits the field of view.
-  const Bounds object = scene_bounds(job.scene);
   const glm::dvec3 target = 0.5 * (object.min + object.max);
   const glm::dvec3 lo = boundary.bounds_min(), hi = boundary.bounds_max();
   const double radius = std::max({glm::length(hi - target), glm::length(lo - target),

@@ -1,5 +1,5 @@
 #pragma once
-// A picture of the predicted print (issue 4 item 7): a perspective camera looks at the print
+// A picture of the predicted print (§5.4, Fig. 8): a perspective camera looks at the print
 // under uniform white light from all around, through the same medium (the halftoned material
 // grid) and dielectric boundary (the clear coat's outer surface) as the surface prediction,
 // now with the specular reflection the camera sees.
@@ -21,10 +21,9 @@
 #include "core/predict/boundary.h"
 #include "core/predict/material_grid.h"
 #include "core/profile/printer_profile.h"
+#include "core/scene/scene.h"
 
 namespace unscatter {
-
-struct PreparedJob;
 
 /// Camera and sampling of a preview.
 struct PreviewOptions {
@@ -59,11 +58,11 @@ struct PreviewImage {
   std::array<std::uint8_t, 3> srgb8(int x, int y) const;
 };
 
-/// Renders the preview. Path p of channel c of pixel i draws from PathRng(seed, i, p, c) (its
-/// jitter from stream 3), so the result depends only on the inputs, never on the thread count.
-/// Rows run in parallel (TBB); throws CancelledError when `interrupter` asks to stop, Error for
-/// options out of range.
-PreviewImage render_preview(const PreparedJob& job, const MaterialGrid& medium,
+/// Renders the preview of the print whose object (without coat) spans `object` [mm]. Path p of
+/// channel c of pixel i draws from PathRng(seed, i, p, c) (its jitter from stream 3), so the result
+/// depends only on the inputs, never on the thread count. Rows run in parallel (TBB); throws
+/// CancelledError when `interrupter` asks to stop, Error for options out of range.
+PreviewImage render_preview(const Bounds& object, const MaterialGrid& medium,
                             const Boundary& boundary, const PrinterProfile& profile,
                             const PreviewOptions& options,
                             Interrupter& interrupter = null_interrupter());

@@ -28,9 +28,9 @@ TEST(Preview, BoundaryIntersectsRaysFromOutside) {
   const PrinterProfile profile = j750();
   Scene sphere = testing::make_icosphere(1.5, {0, 0, 0}, 4);
   Diagnostics diagnostics;
-  const PreparedJob job =
-      prepare_job(std::move(sphere), profile, JobSettings{}, null_interrupter(), diagnostics);
-  const Boundary boundary = build_boundary(job, profile);
+  const JobState job =
+      prepare_job(std::move(sphere), profile, testing::direct_settings(), null_interrupter(), diagnostics);
+  const Boundary boundary = Boundary(job.grid, profile.clear_coat_mm);
   const glm::dvec3 centre = 0.5 * (boundary.bounds_min() + boundary.bounds_max());
   const glm::dvec3 eye = centre + glm::dvec3(0.0, -50.0, 0.0);
   const auto hit = boundary.intersect(eye, glm::dvec3(0.0, 1.0, 0.0));
@@ -42,14 +42,14 @@ TEST(Preview, BoundaryIntersectsRaysFromOutside) {
 
 class DuckPreview : public ::testing::Test {
  protected:
-  static PreviewImage render(const PreparedJob& job, const MaterialGrid& medium,
+  static PreviewImage render(const JobState& job, const MaterialGrid& medium,
                              const Boundary& boundary, const PrinterProfile& profile, int width,
                              std::uint64_t paths, bool specular = true) {
     PreviewOptions options;
     options.specular = specular;
     options.width = width;
     options.paths = paths;
-    return render_preview(job, medium, boundary, profile, options);
+    return render_preview(scene_bounds(job.scene), medium, boundary, profile, options);
   }
 };
 
@@ -89,12 +89,12 @@ TEST_F(DuckPreview, LooksLikeItsTexture) {
   texture_mean /= double(duck.textures[0].texels.size());
   const glm::dvec3 texture_srgb = linear_to_srgb(texture_mean);
 
-  JobSettings settings;
+  JobSettings settings = testing::direct_settings();
   settings.placement.size_mm = 20.0;
-  const PreparedJob job =
+  const JobState job =
       prepare_job(std::move(duck), profile, settings, null_interrupter(), diagnostics);
-  const MaterialGrid medium = build_material_grid(job, profile);
-  const Boundary boundary = build_boundary(job, profile);
+  const MaterialGrid medium = testing::job_material_grid(job, profile);
+  const Boundary boundary = Boundary(job.grid, profile.clear_coat_mm);
   const PreviewImage image = render(job, medium, boundary, profile, 96, 4);
   ASSERT_EQ(image.width, 96);
   ASSERT_EQ(image.height, 96);
@@ -157,10 +157,10 @@ TEST(Preview, SameBytesWithOneAndTwoThreads) {
   Scene sphere = testing::make_icosphere(1.5, {0, 0, 0}, 4);
   sphere.colors.assign(sphere.positions.size(), glm::vec3(0.8f, 0.3f, 0.2f));
   Diagnostics diagnostics;
-  const PreparedJob job =
-      prepare_job(std::move(sphere), profile, JobSettings{}, null_interrupter(), diagnostics);
-  const MaterialGrid medium = build_material_grid(job, profile);
-  const Boundary boundary = build_boundary(job, profile);
+  const JobState job =
+      prepare_job(std::move(sphere), profile, testing::direct_settings(), null_interrupter(), diagnostics);
+  const MaterialGrid medium = testing::job_material_grid(job, profile);
+  const Boundary boundary = Boundary(job.grid, profile.clear_coat_mm);
   PreviewOptions options;
   options.width = 24;
   options.paths = 2;
@@ -168,11 +168,11 @@ TEST(Preview, SameBytesWithOneAndTwoThreads) {
   PreviewImage one, two;
   {
     tbb::global_control limit(tbb::global_control::max_allowed_parallelism, 1);
-    one = render_preview(job, medium, boundary, profile, options);
+    one = render_preview(scene_bounds(job.scene), medium, boundary, profile, options);
   }
   {
     tbb::global_control limit(tbb::global_control::max_allowed_parallelism, 2);
-    two = render_preview(job, medium, boundary, profile, options);
+    two = render_preview(scene_bounds(job.scene), medium, boundary, profile, options);
   }
   ASSERT_EQ(one.linear.size(), two.linear.size());
   EXPECT_EQ(
@@ -189,15 +189,15 @@ TEST(Preview, Cancels) {
   const PrinterProfile profile = j750();
   Scene sphere = testing::make_icosphere(1.5, {0, 0, 0}, 3);
   Diagnostics diagnostics;
-  const PreparedJob job =
-      prepare_job(std::move(sphere), profile, JobSettings{}, null_interrupter(), diagnostics);
-  const MaterialGrid medium = build_material_grid(job, profile);
-  const Boundary boundary = build_boundary(job, profile);
+  const JobState job =
+      prepare_job(std::move(sphere), profile, testing::direct_settings(), null_interrupter(), diagnostics);
+  const MaterialGrid medium = testing::job_material_grid(job, profile);
+  const Boundary boundary = Boundary(job.grid, profile.clear_coat_mm);
   PreviewOptions options;
   options.width = 64;
   options.paths = 1;
   StopAtOnce stop;
-  EXPECT_THROW(render_preview(job, medium, boundary, profile, options, stop), CancelledError);
+  EXPECT_THROW(render_preview(scene_bounds(job.scene), medium, boundary, profile, options, stop), CancelledError);
 }
 
 // The command line: a model in, a square PNG of --width pixels out.

@@ -1,5 +1,5 @@
 #pragma once
-// Prediction of a laterally infinite slab (issue 4, item 9): homogeneous or layered (top first),
+// Prediction of a laterally infinite slab (§5.4, DESIGN section 4 "Predict"): homogeneous or layered (top first),
 // with an optional clear coat on either face, through the same transport core (transport.h) as
 // whole prints. The sensor of DESIGN section 4 sits on the top face, looking along the normal:
 // paths enter along -z with the Fresnel transmittance at normal incidence as weight.

@@ -20,7 +20,7 @@
 namespace unscatter {
 namespace {
 
-// The acceptance criterion of issue 4: a standard error of 0.001 or below, and agreement within
+// The accuracy asked of the engine: a standard error of 0.001 or below, and agreement within
 // max(3 standard errors, 0.003) with the adding-doubling table. spp is chosen per row from a
 // bound, so the run does not depend on luck: every contribution lies in [0, 0.96] (the entry
 // weight; roulette survivors carry 0.5), so its variance is at most 0.96 R - R^2. The target

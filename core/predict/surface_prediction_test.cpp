@@ -21,14 +21,14 @@ PrinterProfile j750() {
 }
 
 struct PredictedPrint {
-  PreparedJob job;
+  JobState job;
   SurfacePrediction prediction;
 };
 
-SurfacePrediction predict(const PreparedJob& job, const PrinterProfile& profile, std::uint64_t spp,
+SurfacePrediction predict(const JobState& job, const PrinterProfile& profile, std::uint64_t spp,
                           std::uint64_t seed = 0, bool shell_tracing = true) {
-  const MaterialGrid medium = build_material_grid(job, profile);
-  const Boundary boundary = build_boundary(job, profile);
+  const MaterialGrid medium = testing::job_material_grid(job, profile);
+  const Boundary boundary = Boundary(job.grid, profile.clear_coat_mm);
   SurfacePredictionOptions options;
   options.spp = spp;
   options.seed = seed;
@@ -53,9 +53,9 @@ TEST(SurfacePrediction, NonAbsorbingDuckReturnsTheFresnelTransmittanceAtEverySam
   }
   Diagnostics diagnostics;
   Scene duck = load_mesh(data / "meshes/duck/Duck.glb", diagnostics);
-  JobSettings settings;
+  JobSettings settings = testing::direct_settings();
   settings.placement.size_mm = 4.0;
-  const PreparedJob job =
+  const JobState job =
       prepare_job(std::move(duck), profile, settings, null_interrupter(), diagnostics);
   const SurfacePrediction prediction = predict(job, profile, 2);
   ASSERT_EQ(prediction.mean.size(), job.grid.samples.size());
@@ -75,10 +75,10 @@ class SpherePrediction : public ::testing::Test {
     Scene sphere = testing::make_icosphere(1.5, {0, 0, 0}, 4);
     sphere.colors.assign(sphere.positions.size(), glm::vec3(0.8f, 0.3f, 0.2f));
     Diagnostics diagnostics;
-    job = prepare_job(std::move(sphere), profile, JobSettings{}, null_interrupter(), diagnostics);
+    job = prepare_job(std::move(sphere), profile, testing::direct_settings(), null_interrupter(), diagnostics);
   }
   PrinterProfile profile;
-  PreparedJob job;
+  JobState job;
 };
 
 TEST_F(SpherePrediction, SameBytesWithOneAndTwoThreads) {
@@ -133,8 +133,8 @@ TEST(SurfacePrediction, BigStepsAgreeWithThePlainWalk) {
   Scene sphere = testing::make_icosphere(3.0, {0, 0, 0}, 4);
   sphere.colors.assign(sphere.positions.size(), glm::vec3(0.8f, 0.3f, 0.2f));
   Diagnostics diagnostics;
-  const PreparedJob job =
-      prepare_job(std::move(sphere), profile, JobSettings{}, null_interrupter(), diagnostics);
+  const JobState job =
+      prepare_job(std::move(sphere), profile, testing::direct_settings(), null_interrupter(), diagnostics);
   const SurfacePrediction big = predict(job, profile, 8, 3, true);
   const SurfacePrediction plain = predict(job, profile, 8, 4, false);
   EXPECT_GT(big.counters.shell_steps, 0u);

@@ -4,6 +4,7 @@
 #include <array>
 #include <filesystem>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <glm/vec3.hpp>
@@ -59,6 +60,9 @@ struct PrinterProfile {
   ReflectanceModel reflectance_model = ReflectanceModel::ElekEq4;
   int mixture_levels = 0;  ///< C, M, Y, K levels of the mixture grid the table was built from
   CmykwTable cmykw;
+  /// The (albedo, R) table of the Monte Carlo curve R_mc the mapping was built with
+  /// (calibration.reflectance_curve); empty for Eq. 4 profiles.
+  std::vector<std::pair<double, double>> reflectance_curve;
 
   double pitch_x_mm() const { return 25.4 / dpi_x; }
   double pitch_y_mm() const { return 25.4 / dpi_y; }

@@ -1,7 +1,7 @@
 #pragma once
 // The solution grid (DESIGN section 4, §5.1): an isotropic voxel grid at the coarsest printer
-// pitch holding the signed distance to the mesh, the surface samples, each voxel's nearest
-// surface sample and the solution colour (the "desired appearance", linear RGB).
+// pitch holding the signed distance to the mesh and the surface samples. What later stages
+// compute on it (correspondences, the solution colour) lives in their own outputs.
 #include <openvdb/openvdb.h>
 
 #include <cstdint>
@@ -28,9 +28,7 @@ struct SolutionGrid {
   double exterior_band_mm = 0.0;       ///< distances are exact up to this far outside
   double interior_band_mm = 0.0;       ///< ... and this deep inside; beyond, only the sign is known
   openvdb::FloatGrid::Ptr sdf;         ///< signed distance [mm], negative inside
-  std::vector<SurfaceSample> samples;  ///< sorted by voxel (z, then y, then x)
-  openvdb::Int32Grid::Ptr nearest_sample;  ///< index into samples; -1 where not computed
-  openvdb::Vec3SGrid::Ptr solution;        ///< solution colour; background white (1,1,1)
+  std::vector<SurfaceSample> samples;  ///< sorted by voxel (z, then y, then x); original targets
 
   /// Class of a voxel from its signed distance: surface within half a voxel of the mesh.
   VoxelClass classify(const openvdb::Coord& voxel) const;

@@ -88,11 +88,11 @@ TEST_F(SphereVoxelization, SurfaceSamplesLieOnTheSphereWithOutwardNormals) {
 }
 
 TEST_F(SphereVoxelization, NearestSamplesAreNearest) {
-  compute_nearest_samples(grid, 0.3, 0.15);
+  const openvdb::Int32Grid::Ptr nearest = compute_nearest_samples(grid, 0.3, 0.15);
   // Brute force on every 7th slice: the wavefront's sample is the nearest one within a quarter
   // voxel (propagation from neighbours is not exact Voronoi, but close).
   size_t checked = 0;
-  for (auto it = grid.nearest_sample->tree().cbeginValueOn(); it; ++it) {
+  for (auto it = nearest->tree().cbeginValueOn(); it; ++it) {
     if (*it < 0 || (it.getCoord().z() % 7) != 0) continue;
     const glm::dvec3 p = voxel_centre(it.getCoord());
     double best = 1e30;

@@ -31,12 +31,12 @@ TEST(SpherePredictBench, DISABLED_TwoCentimetreSphere) {
     sphere.colors.push_back(colours[band]);
   }
   Diagnostics diagnostics;
-  JobSettings settings;
+  JobSettings settings = testing::direct_settings();
   settings.direct_shell_mm = 0.3;
-  const PreparedJob job =
+  const JobState job =
       prepare_job(std::move(sphere), profile, settings, null_interrupter(), diagnostics);
-  const MaterialGrid medium = build_material_grid(job, profile);
-  const Boundary boundary = build_boundary(job, profile);
+  const MaterialGrid medium = testing::job_material_grid(job, profile);
+  const Boundary boundary = Boundary(job.grid, profile.clear_coat_mm);
   const char* env = std::getenv("UNSCATTER_BENCH_SPP");
   SurfacePredictionOptions options;
   options.spp = env ? std::strtoull(env, nullptr, 10) : 64;

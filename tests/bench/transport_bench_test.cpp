@@ -1,4 +1,4 @@
-// Benchmarks of the Monte Carlo transport core (issue 4, item 10, slab part), written as
+// Benchmarks of the Monte Carlo transport core (slab part), written as
 // disabled gtest cases so that the build makes them with the suite but ctest skips them. Run:
 //   tests/bench/transport_bench.sh [BUILD]
 // or  BUILD/tests/transport_bench_test --gtest_also_run_disabled_tests

@@ -66,7 +66,7 @@ typedef enum unscatter_up_axis {
 typedef struct unscatter_job_settings {
   uint32_t struct_size;
   const char* profile;             /* profile name or JSON path (required) */
-  const char* mode;                /* "direct" (default when NULL) */
+  const char* mode;                /* "compensate" (default when NULL) or "direct" */
   double unit_mm;                  /* mm per model unit; 0: the format's own (glTF m), else mm */
   double scale[3];                 /* per model axis; all 0: 1, 1, 1 */
   double size_mm;                  /* > 0: scale uniformly so the longest side has this length */
@@ -77,6 +77,18 @@ typedef struct unscatter_job_settings {
   const char* command_line;        /* recorded in the manifest; may be NULL */
   unscatter_message_fn on_message; /* warnings; may be NULL */
   void* message_user;
+  /* Compensation (fields a host built against an older header lacks: its struct_size ends
+   * before them, and the driver then uses the defaults). Zero: the default. */
+  int32_t iterations;  /* most refinement iterations (default 6) */
+  uint32_t spp;        /* paths per surface sample and channel, last iterations (default 64) */
+  double ca;           /* Algorithm 1's darkening scale c_a in (0, 100] (default 4.0) */
+  double converged_de; /* stop when the mean CIEDE2000 changes less (default 0.05; < 0: never) */
+  uint32_t report_spp; /* paths of the report's predictions (default 128) */
+  int32_t report;      /* non-zero: predict and report also in direct mode */
+  const char* out_dir; /* the job folder export will write: compensate jobs checkpoint every
+                        * iteration into out_dir.partial/ (NULL: no checkpoints) */
+  int32_t resume;      /* non-zero: continue the checkpoint in out_dir.partial/ */
+  int32_t force;       /* non-zero: an existing out_dir may be replaced */
 } unscatter_job_settings;
 
 /* An image for in-memory meshes: 8-bit sRGB, row 0 at the top, 3 or 4 channels (alpha is

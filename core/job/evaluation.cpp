@@ -1,0 +1,65 @@
+#include "core/job/evaluation.h"
+
+#include <algorithm>
+#include <chrono>
+
+#include "core/color/color.h"
+#include "core/predict/surface_prediction.h"
+
+namespace unscatter {
+
+SolutionValues direct_solution(const JobState& job, double shell_mm) {
+  std::vector<glm::vec3> original(job.grid.samples.size());
+  for (size_t s = 0; s < original.size(); ++s) original[s] = job.grid.samples[s].target;
+  return initialize_solution(job.correspondences, original, shell_mm + 1.5 * job.grid.voxel_mm);
+}
+
+SolutionEvaluation evaluate_solution(JobState& job, const PrinterProfile& profile,
+                                     const SolutionValues& solution,
+                                     const HalftoneOptions& halftone, std::uint64_t spp,
+                                     std::uint64_t seed, Interrupter& interrupter) {
+  const auto started = std::chrono::steady_clock::now();
+  SolutionEvaluation out;
+  out.spp = spp;
+  const Boundary& boundary = job_boundary(job, profile, interrupter);
+  const openvdb::Vec3SGrid::Ptr volume = solution_volume(job.grid, job.correspondences, solution);
+  out.medium = build_material_grid(job.grid, *volume, job.printer, halftone, profile, interrupter);
+  SurfacePredictionOptions options;
+  options.spp = spp;
+  options.seed = seed;
+  SurfacePrediction prediction =
+      predict_surface_samples(job.grid, out.medium, boundary, profile, options, interrupter);
+  out.predicted = std::move(prediction.mean);
+  out.delta_e = delta_e_per_sample(job.mapped_targets, out.predicted);
+  for (double d : out.delta_e) out.mean_delta_e += d / double(out.delta_e.size());
+  std::vector<double> sorted = out.delta_e;
+  std::sort(sorted.begin(), sorted.end());
+  if (!sorted.empty())
+    out.p95_delta_e = sorted[std::min(sorted.size() - 1, size_t(0.95 * double(sorted.size())))];
+  out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+  return out;
+}
+
+double michelson_contrast(const std::vector<glm::dvec3>& linear_rgb,
+                          const std::vector<double>& phase) {
+  double dark = 0.0, light = 0.0;
+  size_t dark_n = 0, light_n = 0;
+  for (size_t i = 0; i < linear_rgb.size() && i < phase.size(); ++i) {
+    const double y = linear_rgb_to_xyz(glm::clamp(linear_rgb[i], 0.0, 1.0)).y;
+    const double p = phase[i] - std::floor(phase[i]);
+    if (p >= 0.125 && p < 0.375) {
+      dark += y;
+      ++dark_n;
+    } else if (p >= 0.625 && p < 0.875) {
+      light += y;
+      ++light_n;
+    }
+  }
+  if (dark_n == 0 || light_n == 0) return 0.0;
+  dark /= double(dark_n);
+  light /= double(light_n);
+  const double hi = std::max(dark, light), lo = std::min(dark, light);
+  return hi + lo > 0.0 ? (hi - lo) / (hi + lo) : 0.0;
+}
+
+}  // namespace unscatter

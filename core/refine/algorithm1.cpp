@@ -1,0 +1,105 @@
+#include "core/refine/algorithm1.h"
+
+#include <algorithm>
+#include <glm/common.hpp>
+
+#include "core/common/error.h"
+
+namespace unscatter {
+namespace {
+
+glm::dvec3 clamp01(const glm::dvec3& v) {
+  return glm::clamp(v, 0.0, 1.0);
+}
+
+// The per-sample residual carried from layer to layer: each layer's voxels read `carried`, write
+// their candidates into `sum`/`count`, and the layer's means replace `carried` at its end.
+class LayerCarry {
+ public:
+  explicit LayerCarry(std::vector<glm::dvec3> initial)
+      : carried_(std::move(initial)),
+        sum_(carried_.size(), glm::dvec3(0.0)),
+        count_(carried_.size(), 0) {}
+  const glm::dvec3& carried(int32_t s) const { return carried_[size_t(s)]; }
+  std::vector<glm::dvec3> take() { return std::move(carried_); }
+  void pass_on(int32_t s, const glm::dvec3& value) {
+    if (count_[size_t(s)]++ == 0) touched_.push_back(s);
+    sum_[size_t(s)] += value;
+  }
+  void end_layer() {
+    for (int32_t s : touched_) {
+      carried_[size_t(s)] = sum_[size_t(s)] / double(count_[size_t(s)]);
+      sum_[size_t(s)] = glm::dvec3(0.0);
+      count_[size_t(s)] = 0;
+    }
+    touched_.clear();
+  }
+
+ private:
+  std::vector<glm::dvec3> carried_, sum_;
+  std::vector<uint32_t> count_;
+  std::vector<int32_t> touched_;
+};
+
+// Lighten(D+, c): from the deepest iso-layer up to the surface; `sample_of(i)` is voxel i's
+// c-th correspondence (-1: none). Returns the residual left over at the surface.
+template <typename SampleOf>
+std::vector<glm::dvec3> lighten(const Correspondences& k, const std::vector<glm::dvec3>& positive,
+                                const RefineParameters& parameters, SampleOf sample_of,
+                                SolutionValues& values) {
+  LayerCarry carry(positive);
+  for (int z = k.layers() - 1; z >= 0; --z) {
+    for (size_t i = k.layer_begin[size_t(z)]; i < k.layer_begin[size_t(z) + 1]; ++i) {
+      const int32_t s = sample_of(i);
+      if (s < 0) continue;
+      const glm::dvec3 d = carry.carried(s);
+      const glm::dvec3 v = glm::dvec3(values[i]) + d;
+      // Compression: what a voxel cannot take travels on; near the surface all of it does.
+      carry.pass_on(s, k.depth_mm[i] >= parameters.compression_stop_mm ? clamp01(v - 1.0) : d);
+      values[i] = glm::vec3(clamp01(v));
+    }
+    carry.end_layer();
+  }
+  return carry.take();
+}
+
+// Darken(D-): from the surface down along the nearest correspondences.
+void darken(const Correspondences& k, const std::vector<glm::dvec3>& negative,
+            const RefineParameters& parameters, SolutionValues& values) {
+  LayerCarry carry(negative);
+  for (int z = 0; z < k.layers(); ++z) {
+    for (size_t i = k.layer_begin[size_t(z)]; i < k.layer_begin[size_t(z) + 1]; ++i) {
+      const int32_t s = k.nearest[i];
+      const glm::dvec3 v = glm::dvec3(values[i]) + parameters.c_p * carry.carried(s);
+      carry.pass_on(s, glm::clamp(parameters.c_a * v, -2.0, 0.0));
+      values[i] = glm::vec3(clamp01(v));
+    }
+    carry.end_layer();
+  }
+}
+
+}  // namespace
+
+void refine_solution(const Correspondences& correspondences,
+                     const std::vector<glm::dvec3>& residual, const RefineParameters& parameters,
+                     SolutionValues& values) {
+  if (values.size() != correspondences.size())
+    throw Error("refine: solution and correspondences differ in size");
+  std::vector<glm::dvec3> positive(residual.size()), negative(residual.size());
+  for (size_t s = 0; s < residual.size(); ++s) {
+    positive[s] = glm::max(residual[s], 0.0);
+    negative[s] = glm::min(residual[s], 0.0);
+  }
+  positive = lighten(
+      correspondences, positive, parameters, [&](size_t i) { return correspondences.nearest[i]; },
+      values);
+  darken(correspondences, negative, parameters, values);
+  // The secondary passes of thin parts: only once their correspondences exist (§5.2).
+  if (correspondences.further.size() == correspondences.size())
+    for (int c = 0; c < Correspondences::kFurther; ++c)
+      positive = lighten(
+          correspondences, positive, parameters,
+          [&](size_t i) { return correspondences.further[i][size_t(c)]; }, values);
+}
+
+}  // namespace unscatter

@@ -1,0 +1,51 @@
+#include "driver/chart_command.h"
+
+#include <CLI/CLI.hpp>
+#include <cstdio>
+#include <filesystem>
+#include <sstream>
+
+#include "driver/chart_model.h"
+
+namespace unscatter {
+
+CLI::App* add_chart_command(CLI::App& app, ChartArgs& args) {
+  CLI::App* chart = app.add_subcommand(
+      "chart",
+      "Write a test chart (line pairs, edges, ColorChecker) as FILE.glb plus FILE.chart.json "
+      "describing where each feature is");
+  chart->add_option("kind", args.kind, "slab (a box, the chart on top) or sphere (20 mm)")
+      ->required();
+  chart->add_option("--out", args.out, "The .glb to write (FILE.chart.json goes beside it)")
+      ->required();
+  chart
+      ->add_option("--extent-mm", args.extent_mm,
+                   "Keep the central E x E mm of the 20 mm chart (cropped, never scaled; the "
+                   "slab becomes E x E, the sphere stays 20 mm)")
+      ->capture_default_str();
+  chart->add_option("--thickness-mm", args.thickness_mm, "Slab thickness (slab only)")
+      ->capture_default_str();
+  return chart;
+}
+
+int run_chart(const ChartArgs& args) {
+  // Everything is checked before anything is written.
+  const ChartSpec spec = chart_spec(args.kind, args.extent_mm, args.thickness_mm);
+  const std::filesystem::path glb = args.out;
+  const std::filesystem::path json = chart_json_path(glb);
+  const ChartModel model = build_chart(spec);
+  write_chart(model, glb);
+  std::ostringstream what;
+  if (spec.kind == ChartKind::Slab)
+    what << "slab " << spec.extent_mm << " x " << spec.extent_mm << " x " << spec.thickness_mm
+         << " mm";
+  else
+    what << "sphere " << kChartSphereDiameterMm << " mm, chart extent " << spec.extent_mm << " mm";
+  what << ", " << model.mesh.indices.size() / 3 << " triangles, " << model.features.size()
+       << " features";
+  std::fprintf(stderr, "wrote %s and %s (%s)\n", glb.string().c_str(), json.string().c_str(),
+               what.str().c_str());
+  return 0;
+}
+
+}  // namespace unscatter

@@ -1,0 +1,45 @@
+#include "driver/job_settings.h"
+
+#include <algorithm>
+#include <cstddef>
+
+#include "core/common/error.h"
+
+namespace unscatter {
+
+JobSettings job_settings_from_abi(const unscatter_job_settings& s) {
+  JobSettings settings;
+  settings.mode = parse_mode(s.mode ? s.mode : "compensate");
+  if (s.unit_mm > 0.0) settings.placement.unit_mm = s.unit_mm;
+  if (s.scale[0] != 0.0 || s.scale[1] != 0.0 || s.scale[2] != 0.0)
+    settings.placement.scale = {s.scale[0], s.scale[1], s.scale[2]};
+  if (s.size_mm > 0.0) settings.placement.size_mm = s.size_mm;
+  settings.placement.up = s.up == UNSCATTER_UP_Z   ? UpAxis::Z
+                          : s.up == UNSCATTER_UP_X ? UpAxis::X
+                                                   : UpAxis::Y;
+  settings.seed = s.seed;
+  settings.allow_open = s.allow_open != 0;
+  if (s.struct_size >= offsetof(unscatter_job_settings, ca) + sizeof s.ca) {
+    if (s.iterations < 0) throw InputError("--iterations: must be at least 1");
+    if (s.iterations > 0) settings.refine.iterations = s.iterations;
+    if (s.spp == 1) throw InputError("--spp: must be at least 2");
+    if (s.spp > 0) {
+      settings.refine.spp = s.spp;
+      settings.refine.start_spp = std::min<uint64_t>(settings.refine.start_spp, s.spp);
+    }
+    if (s.ca != 0.0) {
+      if (!(s.ca > 0.0 && s.ca <= 100.0)) throw InputError("--ca: must be in (0, 100]");
+      settings.refine.parameters.c_a = s.ca;
+    }
+  }
+  if (s.struct_size >= offsetof(unscatter_job_settings, report) + sizeof s.report) {
+    if (s.converged_de < 0.0) settings.refine.converged_delta_e = 0.0;
+    if (s.converged_de > 0.0) settings.refine.converged_delta_e = s.converged_de;
+    if (s.report_spp == 1) throw InputError("--report-spp: must be at least 2");
+    if (s.report_spp > 0) settings.report_spp = s.report_spp;
+    settings.report = s.report != 0;
+  }
+  return settings;
+}
+
+}  // namespace unscatter

@@ -1,0 +1,155 @@
+// The compensate mode end to end through the `unscatter` host: it beats the direct mode on the
+// project's slab chart, resumes a killed job to the same bytes, gives the same bytes on any
+// thread count, and refuses bad input without leaving an output folder. Small charts and few
+// paths keep it fast; the full-size figures are in BENCHMARKS.md.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "tests/test_support.h"
+
+namespace unscatter {
+namespace {
+
+namespace fs = std::filesystem;
+using testing::read_file;
+using testing::run_unscatter;
+using testing::TempDir;
+
+// Every slice of a job folder, concatenated.
+std::string slice_bytes(const fs::path& job) {
+  std::vector<fs::path> files;
+  for (const auto& e : fs::directory_iterator(job / "slices")) files.push_back(e.path());
+  std::sort(files.begin(), files.end());
+  std::string all;
+  for (const auto& f : files) all += read_file(f);
+  return all;
+}
+
+nlohmann::json read_json(const fs::path& path) {
+  return nlohmann::json::parse(read_file(path));
+}
+
+// A small slab chart: the 0.5 mm line pairs and the edge of the chart's centre.
+fs::path make_chart(const TempDir& dir, const std::string& name, double extent, double thickness) {
+  const fs::path glb = dir.path / (name + ".glb");
+  std::string out;
+  const int rc =
+      run_unscatter("chart slab --out '" + glb.string() + "' --extent-mm " +
+                        std::to_string(extent) + " --thickness-mm " + std::to_string(thickness),
+                    &out);
+  EXPECT_EQ(rc, 0) << out;
+  return glb;
+}
+
+TEST(Compensate, SlabChartBeatsDirect) {
+  TempDir dir;
+  const fs::path glb = make_chart(dir, "slab", 6.0, 3.0);
+  const fs::path job = dir.path / "job";
+  std::string out;
+  ASSERT_EQ(run_unscatter("print '" + glb.string() + "' --out '" + job.string() +
+                              "' --iterations 4 --spp 16 --report-spp 32 --quiet",
+                          &out),
+            0)
+      << out;
+  const nlohmann::json report = read_json(job / "report.json");
+  const double mean = report.at("mean_de2000"), direct = report.at("direct_mean_de2000");
+  const double contrast = report.at("contrast_0p5mm");
+  const double direct_contrast = report.at("direct_contrast_0p5mm");
+  std::printf("mean dE00 %.3f (direct %.3f), contrast 0.5 mm %.3f (direct %.3f)\n", mean, direct,
+              contrast, direct_contrast);
+  // The report's predictions use other random numbers than the loop's, so this is not the loop
+  // grading its own noise; at 32 paths the mean of ~20 k samples moves by about 0.1.
+  EXPECT_LT(mean, direct);
+  EXPECT_GE(contrast, 1.5 * direct_contrast);
+  EXPECT_TRUE(fs::exists(job / "slab.chart.json"));
+  EXPECT_FALSE(fs::exists(dir.path / "job.partial"));
+  EXPECT_EQ(read_json(job / "job.json").at("mode"), "compensate");
+}
+
+TEST(Compensate, KilledJobResumesToTheSameBytesOnAnyThreadCount) {
+  TempDir dir;
+  const fs::path glb = make_chart(dir, "tiny", 3.0, 1.5);
+  const std::string common = " --iterations 3 --spp 8 --report-spp 4 --quiet";
+  std::string out;
+  const fs::path whole = dir.path / "whole";
+  ASSERT_EQ(run_unscatter("print '" + glb.string() + "' --out '" + whole.string() + "'" + common +
+                              " --threads 2",
+                          &out),
+            0)
+      << out;
+  const fs::path one = dir.path / "one";
+  ASSERT_EQ(run_unscatter("print '" + glb.string() + "' --out '" + one.string() + "'" + common +
+                              " --threads 1",
+                          &out),
+            0)
+      << out;
+  EXPECT_EQ(slice_bytes(whole), slice_bytes(one)) << "1 and 2 threads give different slices";
+
+  // Kill (SIGKILL: nothing runs on the way out) once the first checkpoint is on disk.
+  const fs::path killed = dir.path / "killed";
+  const fs::path checkpoint = dir.path / "killed.partial" / "checkpoint" / "loop.ckpt";
+  const fs::path script = dir.path / "kill.sh";
+  testing::write_file(script, "'" + std::string(UNSCATTER_BINARY) + "' print '" + glb.string() +
+                                  "' --out '" + killed.string() + "'" + common +
+                                  " > /dev/null 2>&1 &\npid=$!\nfor i in $(seq 1200); do\n"
+                                  "  [ -f '" +
+                                  checkpoint.string() +
+                                  "' ] && break\n  sleep 0.05\ndone\nkill -9 $pid\n"
+                                  "wait $pid\nexit 0\n");
+  ASSERT_EQ(std::system(("bash '" + script.string() + "'").c_str()), 0);
+  ASSERT_TRUE(fs::exists(checkpoint)) << "the job never wrote a checkpoint";
+  ASSERT_FALSE(fs::exists(killed)) << "the job finished before it could be killed";
+  ASSERT_EQ(run_unscatter("print '" + glb.string() + "' --out '" + killed.string() + "'" + common +
+                              " --resume",
+                          &out),
+            0)
+      << out;
+  EXPECT_EQ(slice_bytes(whole), slice_bytes(killed)) << "a resumed job gives other slices";
+  EXPECT_FALSE(fs::exists(dir.path / "killed.partial"));
+}
+
+TEST(Compensate, BadInputGivesAClearErrorAndNoOutput) {
+  TempDir dir;
+  const fs::path glb = make_chart(dir, "tiny", 3.0, 1.5);
+  const fs::path job = dir.path / "job";
+  const std::string print = "print '" + glb.string() + "' --out '" + job.string() + "' --quiet ";
+  struct Case {
+    std::string args, message;
+  };
+  const std::vector<Case> cases = {{"--iterations 0", "--iterations"},
+                                   {"--iterations -2", "--iterations"},
+                                   {"--spp 0", "--spp"},
+                                   {"--ca 0", "--ca"},
+                                   {"--ca 101", "--ca"},
+                                   {"--resume", "no unfinished job"}};
+  for (const Case& c : cases) {
+    std::string out;
+    EXPECT_NE(run_unscatter(print + c.args, &out), 0) << c.args;
+    EXPECT_NE(out.find(c.message), std::string::npos) << c.args << ": " << out;
+    EXPECT_FALSE(fs::exists(job)) << c.args;
+    EXPECT_FALSE(fs::exists(dir.path / "job.partial")) << c.args;
+  }
+
+  // A folder that is not this job's: refused, and left as it was.
+  fs::create_directories(dir.path / "job.partial" / "checkpoint");
+  testing::write_file(dir.path / "job.partial" / "checkpoint" / "loop.ckpt", "something else");
+  std::string out;
+  EXPECT_NE(run_unscatter(print + "--resume", &out), 0);
+  EXPECT_NE(out.find("not an unscatter checkpoint"), std::string::npos) << out;
+  EXPECT_TRUE(fs::exists(dir.path / "job.partial" / "checkpoint" / "loop.ckpt"));
+  EXPECT_FALSE(fs::exists(job));
+
+  // A chart description that does not parse.
+  testing::write_file(dir.path / "tiny.chart.json", "{ not json");
+  EXPECT_NE(run_unscatter(print + "--force", &out), 0);
+  EXPECT_NE(out.find("tiny.chart.json"), std::string::npos) << out;
+  EXPECT_FALSE(fs::exists(job));
+}
+
+}  // namespace
+}  // namespace unscatter
