@@ -476,8 +476,9 @@ int main(int argc, char** argv) {
   print->add_option("--out", print_args.out, "Job folder to write")->required();
   print
       ->add_option("--mode", print_args.mode,
-                   "compensate (the refinement loop of the paper) or direct (texture in a 0.1 mm "
-                   "shell over white, no compensation)")
+                   "compensate (the refinement loop of the paper), planar (the same loop with "
+                   "Elek et al. 2017's straight columns) or direct (texture in a 0.1 mm shell over "
+                   "white, no compensation)")
       ->capture_default_str();
   print
       ->add_option("--iterations", print_args.iterations, "Most refinement iterations (compensate)")

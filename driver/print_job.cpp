@@ -8,6 +8,7 @@
 #include "core/common/error.h"
 #include "driver/chart_measure.h"
 #include "driver/checkpoint.h"
+#include "driver/job_report.h"
 #include "formats/atomic_output.h"
 #include "formats/mesh_io.h"
 #include "formats/output_format.h"
@@ -141,7 +142,7 @@ void PrintJob::run(Interrupter& interrupter) {
   if (!scene_) throw Error(model_.string() + ": the job has already run");
   const auto started = std::chrono::steady_clock::now();
   // Checkpoints live in the job folder's partial sibling: only a compensate job with a folder.
-  checkpointing_ = settings_.mode == PrintMode::Compensate && !out_.empty();
+  checkpointing_ = settings_.mode != PrintMode::Direct && !out_.empty();
   const fs::path partial = checkpointing_ ? partial_path(out_) : fs::path();
   std::optional<RefineLoopState> resumed;
   JobFingerprint fingerprint;
@@ -182,7 +183,7 @@ void PrintJob::run(Interrupter& interrupter) {
       },
       interrupter);
   refine_seconds_ = seconds_since(refine_started);
-  if (settings_.mode == PrintMode::Compensate || settings_.report) evaluate(interrupter);
+  if (settings_.mode != PrintMode::Direct || settings_.report) evaluate(interrupter);
   run_seconds_ = seconds_since(started);
   guard.commit();
 }
@@ -216,8 +217,8 @@ nlohmann::json PrintJob::quality_json() const {
   q["direct_mean_de2000"] = direct.mean_delta_e;
   q["direct_p95_de2000"] = direct.p95_delta_e;
   q["report_spp"] = settings_.report_spp;
-  q["spp"] = settings_.mode == PrintMode::Compensate ? nlohmann::json(settings_.refine.spp)
-                                                     : nlohmann::json(nullptr);
+  q["spp"] = settings_.mode != PrintMode::Direct ? nlohmann::json(settings_.refine.spp)
+                                                 : nlohmann::json(nullptr);
   const RefineLoopState& loop = prepared_->refine;
   q["iterations"] = loop.history.empty() ? 0 : loop.history.back().iteration;
   nlohmann::json per_iteration = nlohmann::json::array();
@@ -236,6 +237,9 @@ nlohmann::json PrintJob::quality_json() const {
     q["contrast_0p5mm"] = c ? nlohmann::json(*c) : nlohmann::json(nullptr);
     q["direct_contrast_0p5mm"] = d ? nlohmann::json(*d) : nlohmann::json(nullptr);
   }
+  q["absorbing_share_0p5mm"] = absorber_share_near_surface(*prepared_, profile_, final.medium, 0.5);
+  q["direct_absorbing_share_0p5mm"] =
+      absorber_share_near_surface(*prepared_, profile_, direct.medium, 0.5);
   q["settings"] = settings_json(settings_);
   return q;
 }
@@ -259,6 +263,7 @@ nlohmann::json settings_json(const JobSettings& s) {
             {"start_spp", s.refine.start_spp},
             {"converged_delta_e", s.refine.converged_delta_e},
             {"residual_sigma_voxels", s.refine.residual_sigma_voxels},
+            {"noise_threshold", s.refine.noise_threshold},
             {"c_a", s.refine.parameters.c_a},
             {"c_p", s.refine.parameters.c_p},
             {"compression_stop_mm", s.refine.parameters.compression_stop_mm}}}};
@@ -378,11 +383,17 @@ PrintJobResult PrintJob::export_to(const std::string& format_id, const fs::path&
   result.seconds = run_seconds_ + seconds_since(started);
   manifest["seconds"] = {{"run", run_seconds_}, {"export", seconds_since(started)}};
   if (evaluation_) {
+    const nlohmann::json quality = quality_json();
     std::ofstream file(partial / "report.json");
-    file << quality_json().dump(2) << "\n";
+    file << quality.dump(2) << "\n";
     if (!file) throw OutputError((partial / "report.json").string() + ": cannot write");
     write_samples_tsv(partial / "report_samples.tsv", *prepared_, *evaluation_,
                       direct_evaluation_ ? *direct_evaluation_ : *evaluation_);
+    interrupter.start("report");
+    write_job_report_page(partial, *prepared_, profile_, *evaluation_,
+                          direct_evaluation_ ? &*direct_evaluation_ : nullptr, quality,
+                          ReportPictureOptions{}, interrupter);
+    interrupter.end();
   }
   if (!chart_path_.empty()) {
     fs::copy_file(chart_path_, partial / chart_path_.filename(), ec);

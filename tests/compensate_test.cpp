@@ -4,12 +4,15 @@
 // paths keep it fast; the full-size figures are in BENCHMARKS.md.
 #include <gtest/gtest.h>
 
+#include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
 
+#include "tests/browser_check.h"
 #include "tests/test_support.h"
 
 namespace unscatter {
@@ -67,6 +70,23 @@ TEST(Compensate, SlabChartBeatsDirect) {
   EXPECT_LT(mean, direct);
   EXPECT_GE(contrast, 1.5 * direct_contrast);
   EXPECT_TRUE(fs::exists(job / "slab.chart.json"));
+  for (const char* image : {"target", "direct", "compensate", "error_direct", "error_compensate",
+                            "section_direct", "section_compensate"})
+    EXPECT_TRUE(fs::exists(job / "previews" / (std::string(image) + ".png"))) << image;
+
+  // The page in a real browser: every image loads and the figures are on it.
+  if (!testing::chromium_available()) {
+    if (std::getenv("CI")) FAIL() << "chromium is missing (packaging/install-deps.sh installs it)";
+    GTEST_SKIP() << "chromium not installed";
+  }
+  const testing::BrowserPage page = testing::load_in_chromium(job / "report.html");
+  ASSERT_TRUE(page.ran) << page.error;
+  EXPECT_EQ(page.images_loaded, "7/7");
+  char figure[32];
+  std::snprintf(figure, sizeof figure, "%.2f", mean);
+  EXPECT_NE(page.dom.find(figure), std::string::npos) << "mean CIEDE2000 not on the page";
+  std::snprintf(figure, sizeof figure, "%.2f", direct);
+  EXPECT_NE(page.dom.find(figure), std::string::npos) << "direct CIEDE2000 not on the page";
   EXPECT_FALSE(fs::exists(dir.path / "job.partial"));
   EXPECT_EQ(read_json(job / "job.json").at("mode"), "compensate");
 }

@@ -2,15 +2,18 @@
 #include <gtest/gtest.h>
 #include <openvdb/tools/Interpolation.h>
 
+#include <cstring>
 #include <fstream>
 #include <map>
 #include <nlohmann/json.hpp>
 #include <set>
+#include <sstream>
 
 #include "core/color/color.h"
 #include "core/common/error.h"
 #include "core/correspond/nearest_sample.h"
 #include "core/job/job.h"
+#include "core/voxelize/voxelize.h"
 #include "formats/mesh_io.h"
 #include "formats/png_image.h"
 #include "formats/profile_json.h"
@@ -168,6 +171,246 @@ TEST(DirectPrint, Duck) {
 TEST(DirectPrint, Spot) {
   UNSCATTER_SHARED_DATA(data);
   check_direct_print(data / "meshes/spot/spot.obj", "");
+}
+
+// ---- The surface samples' target colours against the model's texture itself ----
+// The tests above take the expected mixture through the program's own colour look-up, so they
+// cannot see a target colour that is wrong before it (texture decoding, texture coordinates,
+// sRGB). These read the texture and the texture coordinates from the model file with code of
+// their own and compare texel by texel.
+
+/// sRGB encoding (IEC 61966-2-1) of a linear value, written here rather than taken from
+/// core/color so that the check shares no code with what it checks.
+double encode_srgb(double linear) {
+  linear = std::clamp(linear, 0.0, 1.0);
+  return linear <= 0.0031308 ? 12.92 * linear : 1.055 * std::pow(linear, 1.0 / 2.4) - 0.055;
+}
+
+/// What the model file says about its colour: the colour texture as stored (8-bit sRGB, row 0
+/// at the top) and the texture coordinates of each triangle's corners in glTF's convention
+/// (v down: (0,0) is the top-left corner of the image's first texel).
+struct FileColour {
+  RgbImage texture;
+  std::vector<std::array<glm::dvec2, 3>> triangle_uvs;  ///< in the file's triangle order
+};
+
+/// A binary glTF's one textured primitive. Fails the test for anything that would make the
+/// colour more than the texel (a base colour factor, vertex colours, a texture transform, a
+/// second texture coordinate set), so a changed model cannot pass by accident.
+void read_glb_colour(const fs::path& glb, const fs::path& scratch, FileColour& out) {
+  const std::string bytes = testing::read_file(glb);
+  const auto u32 = [&](size_t at) {
+    uint32_t v = 0;
+    std::memcpy(&v, bytes.data() + at, 4);
+    return v;
+  };
+  ASSERT_GE(bytes.size(), 28u);
+  ASSERT_EQ(u32(0), 0x46546C67u);  // "glTF"
+  const size_t json_length = u32(12), bin_at = 20 + json_length + 8;
+  ASSERT_EQ(u32(16), 0x4E4F534Au);                    // "JSON"
+  ASSERT_EQ(u32(20 + json_length + 4), 0x004E4942u);  // "BIN\0"
+  const nlohmann::json gltf = nlohmann::json::parse(bytes.substr(20, json_length));
+  const auto view_bytes = [&](int view) {
+    const nlohmann::json& v = gltf.at("bufferViews").at(size_t(view));
+    return bin_at + v.value("byteOffset", size_t(0));
+  };
+
+  ASSERT_EQ(gltf.at("meshes").size(), 1u);
+  ASSERT_EQ(gltf.at("meshes").at(0).at("primitives").size(), 1u);
+  const nlohmann::json& primitive = gltf.at("meshes").at(0).at("primitives").at(0);
+  ASSERT_EQ(primitive.value("mode", 4), 4);  // triangles
+  ASSERT_FALSE(primitive.at("attributes").contains("COLOR_0"));
+  const nlohmann::json& material = gltf.at("materials").at(primitive.at("material").get<size_t>());
+  const nlohmann::json& pbr = material.at("pbrMetallicRoughness");
+  if (pbr.contains("baseColorFactor")) {
+    for (const auto& f : pbr.at("baseColorFactor")) ASSERT_EQ(f.get<double>(), 1.0);
+  }
+  const nlohmann::json& texture_info = pbr.at("baseColorTexture");
+  ASSERT_EQ(texture_info.value("texCoord", 0), 0);
+  ASSERT_FALSE(texture_info.contains("extensions"));  // KHR_texture_transform
+  const nlohmann::json& texture = gltf.at("textures").at(texture_info.at("index").get<size_t>());
+  const nlohmann::json& image = gltf.at("images").at(texture.at("source").get<size_t>());
+  ASSERT_EQ(image.at("mimeType").get<std::string>(), "image/png");
+  const int image_view = image.at("bufferView").get<int>();
+  const fs::path png = scratch / "texture.png";
+  testing::write_file(
+      png,
+      bytes.substr(view_bytes(image_view),
+                   gltf.at("bufferViews").at(size_t(image_view)).at("byteLength").get<size_t>()));
+  out.texture = read_png(png);
+
+  const nlohmann::json& index_accessor =
+      gltf.at("accessors").at(primitive.at("indices").get<size_t>());
+  const nlohmann::json& uv_accessor =
+      gltf.at("accessors").at(primitive.at("attributes").at("TEXCOORD_0").get<size_t>());
+  ASSERT_EQ(uv_accessor.at("componentType").get<int>(), 5126);  // float
+  ASSERT_EQ(uv_accessor.at("type").get<std::string>(), "VEC2");
+  const int index_type = index_accessor.at("componentType").get<int>();
+  const size_t index_size = index_type == 5121 ? 1 : (index_type == 5123 ? 2 : 4);
+  const size_t index_at = view_bytes(index_accessor.at("bufferView").get<int>()) +
+                          index_accessor.value("byteOffset", size_t(0));
+  const nlohmann::json& uv_view =
+      gltf.at("bufferViews").at(uv_accessor.at("bufferView").get<size_t>());
+  const size_t uv_at = view_bytes(uv_accessor.at("bufferView").get<int>()) +
+                       uv_accessor.value("byteOffset", size_t(0));
+  const size_t uv_stride = uv_view.value("byteStride", size_t(8));
+  const size_t count = index_accessor.at("count").get<size_t>();
+  ASSERT_EQ(count % 3, 0u);
+  for (size_t t = 0; t < count / 3; ++t) {
+    std::array<glm::dvec2, 3> corners;
+    for (size_t k = 0; k < 3; ++k) {
+      uint32_t index = 0;
+      std::memcpy(&index, bytes.data() + index_at + (3 * t + k) * index_size, index_size);
+      float uv[2];
+      std::memcpy(uv, bytes.data() + uv_at + size_t(index) * uv_stride, sizeof uv);
+      corners[k] = glm::dvec2(uv[0], uv[1]);  // glTF: as stored
+    }
+    out.triangle_uvs.push_back(corners);
+  }
+}
+
+/// An OBJ whose one material is `map_Kd` without `Kd` (the texture as it is); faces are
+/// fanned into triangles in file order.
+void read_obj_colour(const fs::path& obj, FileColour& out) {
+  std::istringstream text(testing::read_file(obj));
+  std::vector<glm::dvec2> vt;
+  std::string line, mtllib;
+  while (std::getline(text, line)) {
+    std::istringstream words(line);
+    std::string keyword;
+    words >> keyword;
+    if (keyword == "mtllib") words >> mtllib;
+    if (keyword == "vt") {
+      double u = 0, v = 0;
+      words >> u >> v;
+      vt.emplace_back(u, 1.0 - v);  // OBJ's v points up, glTF's down
+    }
+    if (keyword != "f") continue;
+    std::vector<glm::dvec2> corners;
+    std::string vertex;
+    while (words >> vertex) {
+      const size_t slash = vertex.find('/');
+      ASSERT_NE(slash, std::string::npos) << "face without texture coordinates: " << line;
+      const long i = std::stol(vertex.substr(slash + 1));
+      corners.push_back(vt.at(size_t(i > 0 ? i - 1 : long(vt.size()) + i)));
+    }
+    for (size_t k = 2; k < corners.size(); ++k)
+      out.triangle_uvs.push_back({corners[0], corners[k - 1], corners[k]});
+  }
+  ASSERT_FALSE(mtllib.empty());
+  std::istringstream mtl(testing::read_file(obj.parent_path() / mtllib));
+  std::string map_kd;
+  while (std::getline(mtl, line)) {
+    std::istringstream words(line);
+    std::string keyword;
+    words >> keyword;
+    ASSERT_NE(keyword, "Kd") << "a Kd would multiply the texture";
+    if (keyword == "map_Kd") words >> map_kd;
+  }
+  ASSERT_FALSE(map_kd.empty());
+  out.texture = read_png(obj.parent_path() / map_kd);
+}
+
+// Prepares the 30 mm direct job in-process and compares each surface sample whose texture
+// neighbourhood is uniform with the texel there. Uniform: the 4 x 4 texels around the sample's
+// texture coordinate are identical, which covers the 2 x 2 a bilinear lookup reads with a
+// texel to spare either side (in case the coordinate is off by a fraction of a texel), so
+// bilinear or nearest filtering, and where exactly texel centres sit, cannot matter.
+void check_targets_against_texture(const fs::path& model, const FileColour& file) {
+  ASSERT_GT(file.texture.width, 4);
+  ASSERT_GT(file.texture.height, 4);
+  Diagnostics diagnostics;
+  JobSettings settings = testing::direct_settings();
+  settings.placement.size_mm = 30.0;
+  const JobState job =
+      prepare_job(load_mesh(model, diagnostics), j750(), settings, null_interrupter(), diagnostics);
+  const Scene& scene = job.scene;  // placed in the printer frame: positions in mm
+  ASSERT_EQ(scene.triangles.size(), file.triangle_uvs.size());
+  ASSERT_EQ(scene.uvs.size(), scene.positions.size());
+
+  // The program's texture coordinates are the file's (the v flip of OBJ included): triangle
+  // for triangle in file order, each corner equal to one of the file's corners (winding
+  // repairs may have turned a triangle round). 1e-6: float storage of values in [0, 1].
+  size_t uv_mismatches = 0;
+  for (size_t t = 0; t < scene.triangles.size(); ++t)
+    for (int k = 0; k < 3; ++k) {
+      const glm::dvec2 uv(scene.uvs[scene.triangles[t][k]]);
+      bool found = false;
+      for (const glm::dvec2& corner : file.triangle_uvs[t])
+        found = found || std::max(std::abs(uv.x - corner.x), std::abs(uv.y - corner.y)) < 1e-6;
+      uv_mismatches += !found;
+    }
+  EXPECT_EQ(uv_mismatches, 0u) << "of " << 3 * scene.triangles.size() << " triangle corners";
+
+  const RgbImage& tex = file.texture;
+  const auto texel = [&](int x, int y) {
+    const uint8_t* p = &tex.pixels[(size_t(y) * size_t(tex.width) + size_t(x)) * 3];
+    return std::array<uint8_t, 3>{p[0], p[1], p[2]};
+  };
+  size_t checked = 0, wrong = 0;
+  double worst = 0.0;
+  std::string first_wrong;
+  std::set<std::array<uint8_t, 3>> colours;
+  for (const SurfaceSample& sample : job.grid.samples) {
+    ASSERT_LT(sample.triangle, scene.triangles.size());
+    const glm::uvec3 t = scene.triangles[sample.triangle];
+    const glm::dvec3 centre =
+        glm::dvec3(sample.voxel.x(), sample.voxel.y(), sample.voxel.z()) * job.grid.voxel_mm;
+    const glm::dvec3 b = closest_point_barycentric(centre, glm::dvec3(scene.positions[t.x]),
+                                                   glm::dvec3(scene.positions[t.y]),
+                                                   glm::dvec3(scene.positions[t.z]));
+    glm::dvec2 uv = b.x * glm::dvec2(scene.uvs[t.x]) + b.y * glm::dvec2(scene.uvs[t.y]) +
+                    b.z * glm::dvec2(scene.uvs[t.z]);
+    // Both models' samplers repeat: whole periods change no texel.
+    uv -= glm::dvec2(std::floor(uv.x), std::floor(uv.y));
+    // glTF: texel i covers [i, i+1) / width, its centre at (i + 0.5) / width.
+    const int i = int(std::floor(uv.x * tex.width - 0.5));
+    const int j = int(std::floor(uv.y * tex.height - 0.5));
+    if (i < 1 || j < 1 || i + 2 >= tex.width || j + 2 >= tex.height) continue;
+    const std::array<uint8_t, 3> c = texel(i, j);
+    bool uniform = true;
+    for (int dy = -1; dy <= 2 && uniform; ++dy)
+      for (int dx = -1; dx <= 2 && uniform; ++dx) uniform = texel(i + dx, j + dy) == c;
+    if (!uniform) continue;
+    ++checked;
+    colours.insert(c);
+    // Half a code value: the right target is the texel's own 8-bit value decoded to linear,
+    // which encodes back to within ~1e-4 of it; an error of a whole code value or more (no or
+    // a wrong sRGB decode, a swapped channel, the wrong texel) is a different colour.
+    double error = 0.0;
+    for (int ch = 0; ch < 3; ++ch)
+      error = std::max(error, std::abs(encode_srgb(sample.target[ch]) * 255.0 - c[size_t(ch)]));
+    worst = std::max(worst, error);
+    if (error > 0.5 && wrong++ == 0)
+      first_wrong = "texel (" + std::to_string(i) + ", " + std::to_string(j) + ") sRGB " +
+                    std::to_string(c[0]) + " " + std::to_string(c[1]) + " " + std::to_string(c[2]) +
+                    ", target encodes to " + std::to_string(encode_srgb(sample.target.x) * 255.0) +
+                    " " + std::to_string(encode_srgb(sample.target.y) * 255.0) + " " +
+                    std::to_string(encode_srgb(sample.target.z) * 255.0);
+  }
+  EXPECT_EQ(wrong, 0u) << "of " << checked << " samples; first: " << first_wrong;
+  // A few hundred samples over several colours, or the comparison says little.
+  EXPECT_GE(checked, 300u);
+  EXPECT_GE(colours.size(), 3u);
+  std::printf("%zu samples on uniform texels (%zu colours) of %zu; worst %.4f code values\n",
+              checked, colours.size(), job.grid.samples.size(), worst);
+}
+
+TEST(SurfaceTargets, DuckSamplesCarryTheirTexel) {
+  UNSCATTER_SHARED_DATA(data);
+  testing::TempDir dir;
+  FileColour file;
+  read_glb_colour(data / "meshes/duck/Duck.glb", dir.path, file);
+  if (HasFatalFailure()) return;
+  check_targets_against_texture(data / "meshes/duck/Duck.glb", file);
+}
+
+TEST(SurfaceTargets, SpotSamplesCarryTheirTexel) {
+  UNSCATTER_SHARED_DATA(data);
+  FileColour file;
+  read_obj_colour(data / "meshes/spot/spot.obj", file);
+  if (HasFatalFailure()) return;
+  check_targets_against_texture(data / "meshes/spot/spot.obj", file);
 }
 
 // One-line error, non-zero exit, and no output folder (not even a partial one).

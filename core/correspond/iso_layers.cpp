@@ -26,9 +26,15 @@ double triangle_distance(const Scene& scene, uint32_t tri, const glm::dvec3& p) 
 }  // namespace
 
 Correspondences compute_iso_layers(const SolutionGrid& grid, const Scene& scene,
+                                   const WeldedMesh& welded,
                                    const openvdb::Int32Grid& nearest_sample, double max_depth_mm,
                                    double max_height_mm, Interrupter& interrupter) {
   const double h = grid.voxel_mm;
+  // Triangles around each welded vertex, for the one-ring of a candidate triangle.
+  std::vector<std::vector<uint32_t>> around(welded.points.size());
+  if (welded.triangles.size() == scene.triangles.size())
+    for (size_t t = 0; t < welded.triangles.size(); ++t)
+      for (int c = 0; c < 3; ++c) around[welded.triangles[t][c]].push_back(uint32_t(t));
   interrupter.start("iso-layers");
   std::vector<openvdb::Coord> voxels;
   {
@@ -72,6 +78,15 @@ Correspondences compute_iso_layers(const SolutionGrid& grid, const Scene& scene,
                 seen[seen_count++] = tri;
                 best = std::min(best, triangle_distance(scene, tri, centre));
               }
+          if (!around.empty()) {
+            std::vector<uint32_t> ring;
+            for (int n = 0; n < seen_count; ++n)
+              for (int corner = 0; corner < 3; ++corner)
+                for (uint32_t t : around[welded.triangles[seen[n]][corner]]) ring.push_back(t);
+            std::sort(ring.begin(), ring.end());
+            ring.erase(std::unique(ring.begin(), ring.end()), ring.end());
+            for (uint32_t t : ring) best = std::min(best, triangle_distance(scene, t, centre));
+          }
           depth[i] = float(best);
         }
       });

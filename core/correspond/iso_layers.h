@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "core/common/interrupter.h"
+#include "core/scene/mesh_topology.h"
 #include "core/scene/scene.h"
 #include "core/voxelize/solution_grid.h"
 
@@ -37,10 +38,11 @@ struct Correspondences {
 /// Builds the iso-layers down to `max_depth_mm` below the surface, plus the voxels up to
 /// `max_height_mm` outside it (in layer 0). Needs the nearest samples (compute_nearest_samples
 /// over at least that band). A voxel's depth is the smallest distance from its centre to the
-/// triangles of the nearest samples of itself and its 26 neighbours (exact where the closest
-/// triangle is among them, which holds away from thin features); its layer is round(depth /
-/// voxel size). Deterministic; throws CancelledError on interruption.
+/// triangles of the nearest samples of itself and its 26 neighbours and to the triangles sharing
+/// a vertex of `welded` with those (triangles may be smaller than voxels); its layer is round(depth / voxel size). Deterministic; throws
+/// CancelledError on interruption.
 Correspondences compute_iso_layers(const SolutionGrid& grid, const Scene& scene,
+                                   const WeldedMesh& welded,
                                    const openvdb::Int32Grid& nearest_sample, double max_depth_mm,
                                    double max_height_mm,
                                    Interrupter& interrupter = null_interrupter());

@@ -93,11 +93,22 @@ openvdb::Int32Grid::Ptr compute_nearest_samples(const SolutionGrid& grid, double
     assigned.insert(assigned.end(), next.begin(), next.end());
     front.swap(next);
   }
-  // The wavefront only sees samples that arrived from the previous layer; one more pass over
-  // every voxel, now seeing all neighbours, fixes most of the remaining misses (where a wave
-  // from another direction brought a closer sample).
-  const std::vector<int> choice = closest_neighbour_samples(grid, index_tree, assigned);
-  for (size_t i = 0; i < assigned.size(); ++i) index_tree.setValue(assigned[i], choice[i]);
+  // The wavefront only sees samples that arrived from the previous layer, and a voxel reached
+  // first along a diagonal keeps a sample that is not its nearest (flat parts, where the
+  // surface voxels form a broad plate). Passes over every voxel, each seeing all neighbours'
+  // current samples, let the better samples travel on, one voxel a pass, until nothing changes.
+  for (int pass = 0; pass < 4 * layers; ++pass) {
+    if (interrupter.wasInterrupted(-1))
+      throw CancelledError("cancelled while finding nearest surface samples");
+    const std::vector<int> choice = closest_neighbour_samples(grid, index_tree, assigned);
+    size_t changed = 0;
+    for (size_t i = 0; i < assigned.size(); ++i)
+      if (index_tree.getValue(assigned[i]) != choice[i]) {
+        index_tree.setValue(assigned[i], choice[i]);
+        ++changed;
+      }
+    if (changed == 0) break;
+  }
   return nearest;
 }
 

@@ -2,7 +2,10 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
 #include <random>
+#include <string>
 
 namespace unscatter {
 namespace {
@@ -10,15 +13,266 @@ namespace {
 std::array<double, kMixingMaterials> mean_fractions(const std::vector<uint8_t>& chosen,
                                                     const std::vector<uint8_t>& region,
                                                     uint8_t which) {
+  // A result of the wrong size or a region without pixels would make every mean NaN or
+  // meaningless; say so instead of comparing those.
+  EXPECT_EQ(chosen.size(), region.size());
   std::array<double, kMixingMaterials> mean{};
   size_t n = 0;
-  for (size_t p = 0; p < chosen.size(); ++p)
+  for (size_t p = 0; p < std::min(chosen.size(), region.size()); ++p)
     if (region[p] == which) {
       mean[chosen[p]] += 1.0;
       ++n;
     }
+  EXPECT_GT(n, 0u) << "no pixel of region " << int(which);
   for (double& m : mean) m /= double(n);
   return mean;
+}
+
+/// The choices of a `width`-pixel-wide slice as letters, rows separated by '|' ("YMC|KCM"), so
+/// that a failure reads as materials, not bytes.
+std::string letters(const std::vector<uint8_t>& chosen, size_t width) {
+  std::string s;
+  for (size_t p = 0; p < chosen.size(); ++p) {
+    if (p > 0 && p % width == 0) s += '|';
+    s += chosen[p] < kMixingMaterials ? "CMYKW"[chosen[p]] : '?';
+  }
+  return s;
+}
+
+/// Index of the first pixel where two results differ, -1 when they are equal (sizes included).
+long first_difference(const std::vector<uint8_t>& a, const std::vector<uint8_t>& b) {
+  if (a.size() != b.size()) return 0;
+  const auto d = std::mismatch(a.begin(), a.end(), b.begin());
+  return d.first == a.end() ? -1 : long(d.first - a.begin());
+}
+
+/// What a reference run may change, so that a test can show it tells the real scheme from its
+/// likely mistakes.
+struct Scheme {
+  std::array<int, 4> sixteenths{7, 3, 5, 1};  ///< ahead, below-behind, below, below-ahead
+  bool serpentine = true;                     ///< odd rows right to left
+  bool renormalize = true;       ///< shares divided by the weights of the neighbours that take
+  bool regions_separate = true;  ///< only neighbours of the pixel's own region take error
+};
+
+// An implementation of the documented scheme written apart from diffuse_errors: one error
+// buffer for the whole frame and an explicit step per row instead of two rolling rows. It uses
+// float and makes every addition in the same order as the code under test (a pixel's carried
+// error is summed in the order it is sent), so the two can be compared exactly rather than
+// allowing for a choice that flips on a rounding.
+std::vector<uint8_t> reference_diffuse(int width, int height, const std::vector<Cmykw>& desired,
+                                       const std::vector<uint8_t>& region, const Scheme& scheme) {
+  const auto at = [width](int x, int y) { return size_t(y) * size_t(width) + size_t(x); };
+  std::vector<Cmykw> carried(desired.size(), Cmykw{});
+  std::vector<uint8_t> chosen(desired.size(), 0);
+  for (int y = 0; y < height; ++y) {
+    const int step = scheme.serpentine && y % 2 == 1 ? -1 : 1;
+    for (int n = 0, x = step > 0 ? 0 : width - 1; n < width; ++n, x += step) {
+      const size_t p = at(x, y);
+      const uint8_t own = region[p];
+      if (own == 0) continue;
+      Cmykw e;
+      for (size_t m = 0; m < e.size(); ++m) e[m] = desired[p][m] + carried[p][m];
+      // max_element returns the first of equal maxima: the lowest material index wins ties.
+      const size_t pick = size_t(std::max_element(e.begin(), e.end()) - e.begin());
+      chosen[p] = uint8_t(pick);
+      e[pick] -= 1.0f;
+      const int dx[4] = {step, -step, 0, step}, dy[4] = {0, 1, 1, 1};
+      bool takes[4];
+      float sum = 0.0f;
+      for (int k = 0; k < 4; ++k) {
+        const int nx = x + dx[k], ny = y + dy[k];
+        const uint8_t r = nx >= 0 && nx < width && ny < height ? region[at(nx, ny)] : 0;
+        takes[k] = r != 0 && (r == own || !scheme.regions_separate);
+        if (takes[k]) sum += float(scheme.sixteenths[size_t(k)]) / 16.0f;
+      }
+      if (sum <= 0.0f) continue;  // no neighbour of its region: its error has nowhere to go
+      for (int k = 0; k < 4; ++k) {
+        if (!takes[k]) continue;
+        const float weight = float(scheme.sixteenths[size_t(k)]) / 16.0f;
+        const float share = scheme.renormalize ? weight / sum : weight;
+        Cmykw& target = carried[at(x + dx[k], y + dy[k])];
+        for (size_t m = 0; m < e.size(); ++m) target[m] += share * e[m];
+      }
+    }
+  }
+  return chosen;
+}
+
+// 3 x 2 pixels, one region, row-major (index = y * 3 + x).
+const std::vector<Cmykw> kTinyDesired = {
+    {0.0f, 0.0f, 0.7f, 0.2f, 0.1f},  // (0,0)
+    {0.4f, 0.5f, 0.0f, 0.0f, 0.1f},  // (1,0)
+    {0.3f, 0.6f, 0.1f, 0.0f, 0.0f},  // (2,0)
+    {0.5f, 0.0f, 0.2f, 0.0f, 0.3f},  // (0,1)
+    {0.4f, 0.4f, 0.0f, 0.2f, 0.0f},  // (1,1)
+    {0.6f, 0.2f, 0.0f, 0.2f, 0.0f},  // (2,1)
+};
+
+// The result worked out by hand. Vectors are (C, M, Y, K, W), rounded to 4 decimals here; the
+// smallest winning margin of any choice is 0.094 (at (2,0)), so neither that rounding nor
+// float's (~1e-7) can flip one and the comparison is exact.
+//
+// Row 0, left to right.
+// (0,0): value = desired = (0, 0, .7, .2, .1) -> Y. Error e = (0, 0, -.3, .2, .1).
+//   In the image: ahead (1,0) 7, below (0,1) 5, below-ahead (1,1) 1; below-behind is outside,
+//   so the shares are renormalized over 13/16: 7/13, 5/13, 1/13.
+//   (1,0) += 7/13 e = (0, 0, -.1615, .1077, .0538)
+//   (0,1) += 5/13 e = (0, 0, -.1154, .0769, .0385)
+//   (1,1) += 1/13 e = (0, 0, -.0231, .0154, .0077)
+// (1,0): (.4, .5, 0, 0, .1) + (0, 0, -.1615, .1077, .0538) = (.4, .5, -.1615, .1077, .1538)
+//   -> M. e = (.4, -.5, -.1615, .1077, .1538), all four neighbours inside: 7, 3, 5, 1 /16.
+//   (2,0) += 7/16 e = (.175, -.2188, -.0707, .0471, .0673)
+//   (0,1) += 3/16 e = (.075, -.0938, -.0303, .0202, .0288)
+//   (1,1) += 5/16 e = (.125, -.1562, -.0505, .0337, .0481)
+//   (2,1) += 1/16 e = (.025, -.0312, -.0101, .0067, .0096)
+// (2,0): (.3, .6, .1, 0, 0) + (.175, -.2188, -.0707, .0471, .0673)
+//   = (.475, .3812, .0293, .0471, .0673) -> C. e = (-.525, .3812, .0293, .0471, .0673).
+//   Only below-behind (1,1) 3 and below (2,1) 5 are inside: shares 3/8 and 5/8.
+//   (1,1) += 3/8 e = (-.1969, .1430, .0110, .0177, .0252)
+//   (2,1) += 5/8 e = (-.3281, .2383, .0183, .0294, .0421)
+// Row 1, right to left (serpentine). It is the last row: only the pixel ahead (to the left)
+// takes error, with the whole of it (7/16 renormalized over 7/16).
+// (2,1): carried 1/16 of (1,0) + 5/8 of (2,0) = (-.3031, .2070, .0082, .0362, .0517);
+//   (.6, .2, 0, .2, 0) + that = (.2969, .4070, .0082, .2362, .0517) -> M.
+//   (1,1) += e = (.2969, -.5930, .0082, .2362, .0517)
+// (1,1): carried 1/13 of (0,0) + 5/16 of (1,0) + 3/8 of (2,0) + all of (2,1)
+//   = (.225, -.6062, -.0543, .3029, .1327);
+//   (.4, .4, 0, .2, 0) + that = (.625, -.2062, -.0543, .5029, .1327) -> C.
+//   (0,1) += e = (-.375, -.2062, -.0543, .5029, .1327)
+// (0,1): carried 5/13 of (0,0) + 3/16 of (1,0) + all of (1,1) = (-.3, -.3, -.2, .6, .2). Check:
+//   no error is lost inside one region, so this is the five pixels' desired sum
+//   (1.7, 1.7, .8, .6, .2) less their choices Y + M + C + M + C = (2, 2, 1, 0, 0).
+//   (.5, 0, .2, 0, .3) + that = (.2, -.3, 0, .6, .5) -> K. Its error has nowhere to go.
+const std::string kTinyExpected = "YMC|KCM";
+
+TEST(ErrorDiffusion, HandComputedThreeByTwoSlice) {
+  const std::vector<uint8_t> region(6, 1);
+  std::vector<uint8_t> chosen;
+  diffuse_errors(3, 2, kTinyDesired, region, chosen);
+  EXPECT_EQ(letters(chosen, 3), kTinyExpected);
+}
+
+// The same slice under the mistakes a review would look for. Each gives a different result
+// (worked out the same way, first difference noted), so the hand-computed test above fails
+// for each of them; the reference implementation must reproduce both the correct result and
+// these, which checks the reference itself.
+TEST(ErrorDiffusion, HandComputedSliceTellsTheSchemeFromItsMutations) {
+  const std::vector<uint8_t> region(6, 1);
+  EXPECT_EQ(letters(reference_diffuse(3, 2, kTinyDesired, region, Scheme{}), 3), kTinyExpected);
+
+  struct Mutation {
+    const char* what;
+    Scheme scheme;
+    std::string expected;
+  };
+  const Mutation mutations[] = {
+      // (1,0) gets only 1/13 of (0,0)'s error and still picks M; (2,0) then gets 1/16 of
+      // (1,0)'s: (.325, .5687, .0986, .001, .0067) -> M instead of C.
+      {"7/16 and 1/16 swapped", Scheme{{1, 3, 5, 7}, true, true, true}, "YMM|KCC"},
+      // Row 1 left to right: (0,1) comes first with 5/13 of (0,0) + 3/16 of (1,0):
+      // (.575, -.0938, .0543, .0971, .3673) -> C instead of K.
+      {"no serpentine", Scheme{{7, 3, 5, 1}, false, true, true}, "YMC|CWM"},
+      // The border loses error: (2,0) passes only 3/16 and 5/16 of its error, and (2,1) sees
+      // (.4609, .2879, .0051, .2174, .0286) -> C instead of M.
+      {"no renormalization", Scheme{{7, 3, 5, 1}, true, false, true}, "YMC|CMC"},
+      // (2,0) sends 5/8 below-behind and 3/8 below: (2,1) sees (.4281, .3117, ...) -> C.
+      {"3/16 and 5/16 swapped", Scheme{{7, 5, 3, 1}, true, true, true}, "YMC|KMC"},
+  };
+  for (const Mutation& m : mutations) {
+    const std::string got = letters(reference_diffuse(3, 2, kTinyDesired, region, m.scheme), 3);
+    EXPECT_EQ(got, m.expected) << m.what;
+    EXPECT_NE(got, kTinyExpected) << m.what << " is not told apart by the hand-computed slice";
+  }
+}
+
+// Beyond the tiny slice: the real code equals the reference on a random slice with fixed
+// pixels and two regions, choice for choice; and on the same slice every mutation differs.
+TEST(ErrorDiffusion, MatchesTheReferenceOnARandomSliceWithRegions) {
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<float> u(0.0f, 1.0f);
+  const int w = 57, h = 38;  // odd width: a serpentine row ends on the other edge
+  std::vector<Cmykw> desired(size_t(w * h));
+  std::vector<uint8_t> region(size_t(w * h));
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x) {
+      const size_t p = size_t(y * w + x);
+      float sum = 0;
+      for (auto& f : desired[p]) sum += (f = u(rng));
+      for (auto& f : desired[p]) f /= sum;
+      const double r = std::hypot(x - 28.0, y - 19.0);
+      region[p] = r > 17.0 ? 0 : (r > 12.0 ? 1 : 2);  // an empty frame, a ring, a core
+    }
+  std::vector<uint8_t> chosen;
+  diffuse_errors(w, h, desired, region, chosen);
+  ASSERT_EQ(chosen.size(), desired.size());
+  EXPECT_EQ(first_difference(chosen, reference_diffuse(w, h, desired, region, Scheme{})), -1)
+      << "first pixel where the code and the reference differ";
+  for (const Scheme& mutated :
+       {Scheme{{1, 3, 5, 7}, true, true, true}, Scheme{{7, 3, 5, 1}, false, true, true},
+        Scheme{{7, 3, 5, 1}, true, false, true}, Scheme{{7, 3, 5, 1}, true, true, false}})
+    EXPECT_NE(first_difference(chosen, reference_diffuse(w, h, desired, region, mutated)), -1);
+}
+
+// Region 1 (one uniform mixture) and region 2 as a checkerboard of 3 x 2 blocks, so that every
+// block of region 1 has region 2 ahead, behind and below it in both scan directions: region 1's
+// choices must be the same whatever region 2 holds, and the same as with region 2 made fixed
+// pixels.
+TEST(ErrorDiffusion, NoErrorCrossesBetweenRegions) {
+  const int w = 36, h = 24;
+  const Cmykw shell{0.3f, 0.0f, 0.2f, 0.1f, 0.4f};
+  std::vector<uint8_t> region(size_t(w * h));
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x) region[size_t(y * w + x)] = (x / 3 + y / 2) % 2 == 0 ? 1 : 2;
+  std::vector<Cmykw> white(region.size()), noisy(region.size());
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<float> u(0.0f, 1.0f);
+  for (size_t p = 0; p < region.size(); ++p) {
+    white[p] = region[p] == 1 ? shell : Cmykw{0, 0, 0, 0, 1};
+    noisy[p] = shell;
+    if (region[p] == 2) {
+      float sum = 0;
+      for (auto& f : noisy[p]) sum += (f = u(rng));
+      for (auto& f : noisy[p]) f /= sum;
+    }
+  }
+  std::vector<uint8_t> region_alone = region;
+  for (auto& r : region_alone)
+    if (r == 2) r = 0;
+
+  std::vector<uint8_t> with_white, with_noise, alone;
+  diffuse_errors(w, h, white, region, with_white);
+  diffuse_errors(w, h, noisy, region, with_noise);
+  diffuse_errors(w, h, noisy, region_alone, alone);
+  ASSERT_EQ(with_white.size(), region.size());
+  ASSERT_EQ(with_noise.size(), region.size());
+  ASSERT_EQ(alone.size(), region.size());
+  size_t region1 = 0, region2_differs = 0, changed_by_noise = 0, changed_when_alone = 0;
+  for (size_t p = 0; p < region.size(); ++p) {
+    if (region[p] == 2) {
+      region2_differs += with_white[p] != with_noise[p];
+      continue;
+    }
+    ++region1;
+    changed_by_noise += with_white[p] != with_noise[p];
+    changed_when_alone += with_white[p] != alone[p];
+  }
+  EXPECT_EQ(changed_by_noise, 0u) << "of " << region1 << " region-1 pixels";
+  EXPECT_EQ(changed_when_alone, 0u) << "of " << region1 << " region-1 pixels";
+  EXPECT_GT(region1, 400u);
+  // Region 2's content did change: otherwise the comparison above would prove nothing.
+  EXPECT_GT(region2_differs, 100u);
+
+  // The test has the power to see a leak: with error flowing across regions (the reference,
+  // mutated), region 1 does change with region 2's content.
+  Scheme leaky;
+  leaky.regions_separate = false;
+  const auto leaky_white = reference_diffuse(w, h, white, region, leaky);
+  const auto leaky_noise = reference_diffuse(w, h, noisy, region, leaky);
+  size_t region1_changed = 0;
+  for (size_t p = 0; p < region.size(); ++p)
+    region1_changed += region[p] == 1 && leaky_white[p] != leaky_noise[p];
+  EXPECT_GT(region1_changed, 20u);
 }
 
 TEST(ErrorDiffusion, UniformSliceKeepsItsMeanMixture) {
@@ -31,6 +285,7 @@ TEST(ErrorDiffusion, UniformSliceKeepsItsMeanMixture) {
     std::vector<Cmykw> desired(size_t(w * h), mix);
     std::vector<uint8_t> region(size_t(w * h), 1), chosen;
     diffuse_errors(w, h, desired, region, chosen);
+    ASSERT_EQ(chosen.size(), desired.size());
     const auto mean = mean_fractions(chosen, region, 1);
     for (int m = 0; m < kMixingMaterials; ++m)
       EXPECT_NEAR(mean[size_t(m)], mix[size_t(m)], 0.01) << "material " << m;
@@ -55,6 +310,7 @@ TEST(ErrorDiffusion, RegionsKeepTheirOwnMeanAndFixedPixelsStayOut) {
       }
     }
   diffuse_errors(w, h, desired, region, chosen);
+  ASSERT_EQ(chosen.size(), desired.size());
   const auto mean = mean_fractions(chosen, region, 1);
   for (int m = 0; m < kMixingMaterials; ++m) EXPECT_NEAR(mean[size_t(m)], shell[size_t(m)], 0.02);
   const auto core = mean_fractions(chosen, region, 2);
@@ -74,6 +330,8 @@ TEST(ErrorDiffusion, EveryPixelGetsExactlyOneMaterialAndResultIsDeterministic) {
   std::vector<uint8_t> region(size_t(w * h), 1), a, b;
   diffuse_errors(w, h, desired, region, a);
   diffuse_errors(w, h, desired, region, b);
+  // One entry per pixel, checked first: the loop below would pass on an empty result.
+  ASSERT_EQ(a.size(), size_t(w * h));
   EXPECT_EQ(a, b);
   for (uint8_t m : a) EXPECT_LT(m, kMixingMaterials);
 }

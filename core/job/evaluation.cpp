@@ -1,6 +1,9 @@
 #include "core/job/evaluation.h"
 
+#include <openvdb/tools/Interpolation.h>
+
 #include <algorithm>
+#include <array>
 #include <chrono>
 
 #include "core/color/color.h"
@@ -38,6 +41,28 @@ SolutionEvaluation evaluate_solution(JobState& job, const PrinterProfile& profil
     out.p95_delta_e = sorted[std::min(sorted.size() - 1, size_t(0.95 * double(sorted.size())))];
   out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
   return out;
+}
+
+double absorber_share_near_surface(const JobState& job, const PrinterProfile& profile,
+                                   const MaterialGrid& medium, double depth_mm) {
+  std::array<bool, 256> absorbing{};
+  for (MaterialRole role :
+       {MaterialRole::Cyan, MaterialRole::Magenta, MaterialRole::Yellow, MaterialRole::Black})
+    absorbing[size_t(profile.material_index(role))] = true;
+  const PrinterGrid& p = medium.printer();
+  const double inv_h = 1.0 / job.grid.voxel_mm;
+  openvdb::FloatGrid::ConstAccessor sdf(job.grid.sdf->tree());
+  std::uint64_t near = 0, all = 0;
+  for (int k = 0; k < p.object_slices; ++k)
+    for (int j = 0; j < p.ny; ++j)
+      for (int i = 0; i < p.nx; ++i) {
+        if (!absorbing[medium.label(i, j, k)]) continue;
+        ++all;
+        const openvdb::Vec3R at((i + 0.5) * p.pitch_x_mm * inv_h, (j + 0.5) * p.pitch_y_mm * inv_h,
+                                (k + 0.5) * p.layer_mm * inv_h);
+        if (openvdb::tools::BoxSampler::sample(sdf, at) >= -depth_mm) ++near;
+      }
+  return all ? double(near) / double(all) : 0.0;
 }
 
 double michelson_contrast(const std::vector<glm::dvec3>& linear_rgb,

@@ -35,6 +35,12 @@ SolutionEvaluation evaluate_solution(JobState& job, const PrinterProfile& profil
                                      const HalftoneOptions& halftone, std::uint64_t spp,
                                      std::uint64_t seed, Interrupter& interrupter);
 
+/// Of all black and colour (C, M, Y, K) printer voxels of `medium`, the share within `depth_mm`
+/// below the surface (paper Fig. 9: compensation keeps absorbing material near the surface).
+/// 0 when there are none.
+double absorber_share_near_surface(const JobState& job, const PrinterProfile& profile,
+                                   const MaterialGrid& medium, double depth_mm);
+
 /// Michelson contrast (Ymax - Ymin) / (Ymax + Ymin) of a line-pair pattern from the luminance of
 /// its samples: `phase` in [0, 1) is each sample's position within its period (dark half first:
 /// [0, 0.5) dark, [0.5, 1) light); the central halves of each half ([0.125, 0.375) and

@@ -7,6 +7,7 @@
 #include "core/common/error.h"
 #include "core/correspond/nearest_sample.h"
 #include "core/halftone/cmykw_mixture.h"
+#include "core/refine/planar.h"
 #include "core/voxelize/voxelize.h"
 
 namespace unscatter {
@@ -17,6 +18,8 @@ const char* mode_name(PrintMode mode) {
       return "direct";
     case PrintMode::Compensate:
       return "compensate";
+    case PrintMode::Planar:
+      return "planar";
   }
   return "unknown";
 }
@@ -24,7 +27,8 @@ const char* mode_name(PrintMode mode) {
 PrintMode parse_mode(const std::string& name) {
   if (name == "direct") return PrintMode::Direct;
   if (name == "compensate") return PrintMode::Compensate;
-  throw InputError("--mode: '" + name + "' is not a mode (modes: compensate, direct)");
+  if (name == "planar") return PrintMode::Planar;
+  throw InputError("--mode: '" + name + "' is not a mode (modes: compensate, direct, planar)");
 }
 
 PrinterGamut profile_gamut(const PrinterProfile& profile) {
@@ -86,7 +90,7 @@ JobState prepare_job(Scene scene, const PrinterProfile& profile, const JobSettin
   job.done |= kStepPlaced;
 
   const double h = profile.solution_voxel_mm();
-  const bool compensate = settings.mode == PrintMode::Compensate;
+  const bool compensate = settings.mode != PrintMode::Direct;  // compensate or planar
   // Colour must reach every solution voxel a shell printer voxel interpolates from.
   const double shell_support = settings.direct_shell_mm + 1.5 * h;
   const double depth = compensate ? settings.compensation_depth_mm : shell_support;
@@ -113,7 +117,7 @@ JobState prepare_job(Scene scene, const PrinterProfile& profile, const JobSettin
       compute_nearest_samples(job.grid, depth + h, 1.5 * h, interrupter);
   interrupter.end();
   job.correspondences =
-      compute_iso_layers(job.grid, job.scene, *nearest, depth, 1.5 * h, interrupter);
+      compute_iso_layers(job.grid, job.scene, job.welded, *nearest, depth, 1.5 * h, interrupter);
   job.done |= kStepCorresponded;
 
   interrupter.start("initialize");
@@ -140,13 +144,27 @@ const Boundary& job_boundary(JobState& job, const PrinterProfile& profile,
 void refine_job(JobState& job, const PrinterProfile& profile, const JobSettings& settings,
                 const std::function<void(const RefineLoopState&)>& after_iteration,
                 Interrupter& interrupter) {
-  if (settings.mode != PrintMode::Compensate) return;
+  if (settings.mode == PrintMode::Direct) return;
   if (!job.has(kStepInitialized)) throw Error("refine: the job is not prepared");
   const Boundary& boundary = job_boundary(job, profile, interrupter);
   RefineLoopSettings loop = settings.refine;
   loop.seed = settings.seed;
+  RefineUpdate update;
+  if (settings.mode == PrintMode::Planar) {
+    auto columns = std::make_shared<PlanarColumns>(
+        build_planar_columns(job.grid, job.correspondences, settings.compensation_depth_mm));
+    update = [columns, parameters = loop.parameters](const std::vector<glm::dvec3>& residual,
+                                                     SolutionValues& values) {
+      refine_planar(*columns, residual, parameters, values);
+    };
+  } else {
+    update = [&job, parameters = loop.parameters](const std::vector<glm::dvec3>& residual,
+                                                  SolutionValues& values) {
+      refine_solution(job.correspondences, residual, parameters, values);
+    };
+  }
   run_refine_loop(job.grid, job.correspondences, job.mapped_targets, boundary, job.printer, profile,
-                  loop, job.refine, after_iteration, interrupter);
+                  loop, update, job.refine, after_iteration, interrupter);
   job.solution = job.refine.best;
   job.done |= kStepRefined;
 }

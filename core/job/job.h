@@ -27,8 +27,9 @@ namespace unscatter {
 
 /// How the job arranges materials.
 enum class PrintMode {
-  Direct,     ///< texture colour in a 0.1 mm shell over a white core, no compensation
-  Compensate  ///< the refinement loop of §5.5 over iso-layers down to 3 mm
+  Direct,      ///< texture colour in a 0.1 mm shell over a white core, no compensation
+  Compensate,  ///< the refinement loop of §5.5 over iso-layers down to 3 mm
+  Planar       ///< the same loop with Elek et al. 2017's straight columns (paper §4), a baseline
 };
 
 /// Name of a mode as the command line writes it.
@@ -95,7 +96,7 @@ JobState prepare_job(Scene scene, const PrinterProfile& profile, const JobSettin
 const Boundary& job_boundary(JobState& job, const PrinterProfile& profile,
                              Interrupter& interrupter = null_interrupter());
 
-/// Runs (or resumes, from job.refine) the refinement loop of a compensate job; afterwards
+/// Runs (or resumes, from job.refine) the refinement loop of a compensate or planar job; afterwards
 /// job.solution is the loop's best solution. `after_iteration` sees the loop state after each
 /// iteration (checkpoints). No-op for direct mode.
 void refine_job(JobState& job, const PrinterProfile& profile, const JobSettings& settings,

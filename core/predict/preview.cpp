@@ -35,17 +35,8 @@ std::array<std::uint8_t, 3> PreviewImage::srgb8(int x, int y) const {
   return out;
 }
 
-PreviewImage render_preview(const Bounds& object, const MaterialGrid& medium,
-                            const Boundary& boundary, const PrinterProfile& profile,
-                            const PreviewOptions& options, Interrupter& interrupter) {
-  const auto started = std::chrono::steady_clock::now();
-  if (options.width < 1 || options.width > 16384)
-    throw Error("preview width must be 1 to 16384 pixels");
-  if (options.paths < 1) throw Error("preview needs at least 1 path per pixel");
-  if (!(options.field_of_view_deg > 0.0 && options.field_of_view_deg < 170.0))
-    throw Error("preview field of view must be in (0, 170) degrees");
-  if (!(options.distance_factor > 0.0)) throw Error("preview distance factor must be positive");
-
+PreviewCamera preview_camera(const Bounds& object, const Boundary& boundary,
+                             const PreviewOptions& options) {
   // Camera: looks at the object's box centre from the asked direction, far enough that the
   // boundary's bounding sphere fits the field of view.
   const glm::dvec3 target = 0.5 * (object.min + object.max);
@@ -63,13 +54,52 @@ PreviewImage render_preview(const Bounds& object, const MaterialGrid& medium,
   const glm::dvec3 towards_camera(std::cos(el) * std::sin(az), -std::cos(el) * std::cos(az),
                                   std::sin(el));
   const double distance = options.distance_factor * radius / std::sin(half_fov);
-  const glm::dvec3 eye = target + distance * towards_camera;
-  const glm::dvec3 forward = -towards_camera;
-  glm::dvec3 right = glm::cross(forward, glm::dvec3(0.0, 0.0, 1.0));
+  PreviewCamera camera;
+  camera.eye = target + distance * towards_camera;
+  camera.forward = -towards_camera;
+  glm::dvec3 right = glm::cross(camera.forward, glm::dvec3(0.0, 0.0, 1.0));
   if (glm::length(right) < 1e-9) right = glm::dvec3(1.0, 0.0, 0.0);  // looking straight down/up
-  right = glm::normalize(right);
-  const glm::dvec3 up = glm::cross(right, forward);
-  const double tan_half = std::tan(half_fov);
+  camera.right = glm::normalize(right);
+  camera.up = glm::cross(camera.right, camera.forward);
+  camera.tan_half = std::tan(half_fov);
+  return camera;
+}
+
+glm::dvec3 PreviewCamera::direction(double sx, double sy, int width, int height) const {
+  const double u = (2.0 * sx / double(width) - 1.0) * tan_half;
+  const double v = (1.0 - 2.0 * sy / double(height)) * tan_half;
+  return glm::normalize(forward + u * right + v * up);
+}
+
+std::vector<std::optional<glm::dvec3>> preview_primary_hits(const Bounds& object,
+                                                            const Boundary& boundary,
+                                                            const PreviewOptions& options) {
+  const PreviewCamera camera = preview_camera(object, boundary, options);
+  const int w = options.width;
+  std::vector<std::optional<glm::dvec3>> hits(size_t(w) * size_t(w));
+  for (int y = 0; y < w; ++y)
+    for (int x = 0; x < w; ++x) {
+      const auto crossing =
+          boundary.intersect(camera.eye, camera.direction(x + 0.5, y + 0.5, w, w));
+      if (crossing) hits[size_t(y) * size_t(w) + size_t(x)] = crossing->point;
+    }
+  return hits;
+}
+
+PreviewImage render_preview(const Bounds& object, const MaterialGrid& medium,
+                            const Boundary& boundary, const PrinterProfile& profile,
+                            const PreviewOptions& options, Interrupter& interrupter) {
+  const auto started = std::chrono::steady_clock::now();
+  if (options.width < 1 || options.width > 16384)
+    throw Error("preview width must be 1 to 16384 pixels");
+  if (options.paths < 1) throw Error("preview needs at least 1 path per pixel");
+  if (!(options.field_of_view_deg > 0.0 && options.field_of_view_deg < 170.0))
+    throw Error("preview field of view must be in (0, 170) degrees");
+  if (!(options.distance_factor > 0.0)) throw Error("preview distance factor must be positive");
+
+  const PreviewCamera camera = preview_camera(object, boundary, options);
+  const glm::dvec3 eye = camera.eye, forward = camera.forward, right = camera.right, up = camera.up;
+  const double tan_half = camera.tan_half;
 
   const std::array<GridChannelMedium, 3> channels = {
       GridChannelMedium(medium, 0, options.shell_tracing),

@@ -13,6 +13,7 @@
 // (no occlusion or inter-reflection between parts of the print).
 #include <array>
 #include <cstdint>
+#include <optional>
 #include <vector>
 
 #include <glm/vec3.hpp>
@@ -57,6 +58,25 @@ struct PreviewImage {
   /// 8-bit sRGB of pixel (x, y): clamped to [0, 1], encoded, rounded.
   std::array<std::uint8_t, 3> srgb8(int x, int y) const;
 };
+
+/// The preview's pinhole camera: where it stands and its image plane's axes.
+struct PreviewCamera {
+  glm::dvec3 eye{0.0}, forward{0.0, 1.0, 0.0}, right{1.0, 0.0, 0.0}, up{0.0, 0.0, 1.0};
+  double tan_half = 0.0;  ///< tangent of half the field of view
+  /// Direction through image point (sx, sy) in pixels (0, 0 the top-left corner).
+  glm::dvec3 direction(double sx, double sy, int width, int height) const;
+};
+
+/// The camera render_preview uses for `options` (looks at the centre of `object`, far enough
+/// that the boundary's bounding sphere fits the field of view).
+PreviewCamera preview_camera(const Bounds& object, const Boundary& boundary,
+                             const PreviewOptions& options);
+
+/// Where each pixel centre's primary ray first meets the boundary (row-major, row 0 at the
+/// top), or nullopt: lets other pictures (targets, error maps) share the preview's framing.
+std::vector<std::optional<glm::dvec3>> preview_primary_hits(const Bounds& object,
+                                                            const Boundary& boundary,
+                                                            const PreviewOptions& options);
 
 /// Renders the preview of the print whose object (without coat) spans `object` [mm]. Path p of
 /// channel c of pixel i draws from PathRng(seed, i, p, c) (its jitter from stream 3), so the result

@@ -7,6 +7,7 @@
 #include <string>
 
 #include <glm/common.hpp>
+#include <glm/exponential.hpp>
 #include <glm/geometric.hpp>
 
 #include "core/color/color.h"
@@ -91,6 +92,19 @@ struct ResidualFilter {
         out[s] += weight[i] * residual[size_t(neighbour[i])];
     return out;
   }
+
+  // The standard error of the filtered value from the samples' own (independent) errors.
+  std::vector<glm::dvec3> apply_to_stderr(const std::vector<glm::dvec3>& stderr_of_mean) const {
+    std::vector<glm::dvec3> out(stderr_of_mean.size(), glm::dvec3(0.0));
+    for (size_t s = 0; s < stderr_of_mean.size(); ++s) {
+      for (size_t i = begin[s]; i < begin[s + 1]; ++i) {
+        const glm::dvec3& e = stderr_of_mean[size_t(neighbour[i])];
+        out[s] += weight[i] * weight[i] * e * e;
+      }
+      out[s] = glm::sqrt(out[s]);
+    }
+    return out;
+  }
 };
 
 double quantile_of(std::vector<double> values, double q) {
@@ -119,7 +133,8 @@ std::vector<double> delta_e_per_sample(const std::vector<glm::vec3>& targets,
 void run_refine_loop(const SolutionGrid& grid, const Correspondences& correspondences,
                      const std::vector<glm::vec3>& targets, const Boundary& boundary,
                      const PrinterGrid& printer, const PrinterProfile& profile,
-                     const RefineLoopSettings& settings, RefineLoopState& state,
+                     const RefineLoopSettings& settings, const RefineUpdate& update,
+                     RefineLoopState& state,
                      const std::function<void(const RefineLoopState&)>& after_iteration,
                      Interrupter& interrupter) {
   if (targets.size() != grid.samples.size())
@@ -177,7 +192,17 @@ void run_refine_loop(const SolutionGrid& grid, const Correspondences& correspond
     std::vector<glm::dvec3> residual(targets.size());
     for (size_t s = 0; s < targets.size(); ++s)
       residual[s] = glm::dvec3(targets[s]) - prediction.mean[s];
-    refine_solution(correspondences, filter.apply(residual), settings.parameters, state.values);
+    std::vector<glm::dvec3> filtered = filter.apply(residual);
+    if (settings.noise_threshold > 0.0) {
+      const std::vector<glm::dvec3> noise = filter.apply_to_stderr(prediction.stderr_of_mean);
+      for (size_t s = 0; s < filtered.size(); ++s)
+        for (int c = 0; c < 3; ++c) {
+          const double t = settings.noise_threshold * noise[s][c];
+          const double d = filtered[s][c];
+          filtered[s][c] = d > t ? d - t : d < -t ? d + t : 0.0;
+        }
+    }
+    update(filtered, state.values);
     record.refine_seconds = seconds_since(started);
     state.history.push_back(record);
     state.next_iteration = it + 1;

@@ -6,7 +6,10 @@
 // iteration draws path p of sample s from the same stream, so the prediction's noise does not
 // change from one iteration to the next unless the print does), more paths as the loop goes on
 // (`spp` doubles from `start_spp` to `spp`, reusing the earlier paths), and a small Gaussian
-// filter on the residual over neighbouring samples of the same side.
+// filter on the residual over neighbouring samples of the same side, whose residual is then
+// shrunk towards 0 by a multiple of its standard error (soft threshold): a difference the paths
+// cannot tell from noise moves nothing. Without it, noise darkens white areas: a white voxel
+// can be darkened but not lightened, so noise of either sign ends as net darkening.
 #include <cstdint>
 #include <functional>
 #include <vector>
@@ -32,6 +35,7 @@ struct RefineLoopSettings {
   std::uint64_t seed = 0;
   double converged_delta_e = 0.05;     ///< stop when the mean CIEDE2000 changes less than this
   double residual_sigma_voxels = 0.6;  ///< Gaussian filter of the residual; 0: none
+  double noise_threshold = 1.5;  ///< soft threshold on the residual, in standard errors; 0: none
   RefineParameters parameters;
 };
 
@@ -67,10 +71,16 @@ std::vector<double> delta_e_per_sample(const std::vector<glm::vec3>& targets,
 /// (a checkpoint). `targets` are the mapped targets, one per sample of `grid`. The solution left
 /// in state.best is the one to print. Deterministic whatever the thread count; throws
 /// CancelledError on interruption.
+/// The update step: the solution from the (filtered) residual per sample. Algorithm 1 for the
+/// compensate mode, the planar columns for the baseline.
+using RefineUpdate =
+    std::function<void(const std::vector<glm::dvec3>& residual, SolutionValues& values)>;
+
 void run_refine_loop(const SolutionGrid& grid, const Correspondences& correspondences,
                      const std::vector<glm::vec3>& targets, const Boundary& boundary,
                      const PrinterGrid& printer, const PrinterProfile& profile,
-                     const RefineLoopSettings& settings, RefineLoopState& state,
+                     const RefineLoopSettings& settings, const RefineUpdate& update,
+                     RefineLoopState& state,
                      const std::function<void(const RefineLoopState&)>& after_iteration,
                      Interrupter& interrupter);
 

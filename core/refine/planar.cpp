@@ -1,0 +1,64 @@
+#include "core/refine/planar.h"
+
+#include <algorithm>
+#include <cmath>
+#include <glm/common.hpp>
+
+#include "core/common/error.h"
+
+namespace unscatter {
+
+PlanarColumns build_planar_columns(const SolutionGrid& grid, const Correspondences& correspondences,
+                                   double depth_mm) {
+  openvdb::Int32Grid::Ptr index = openvdb::Int32Grid::create(-1);
+  {
+    openvdb::Int32Grid::Accessor access(index->tree());
+    for (size_t i = 0; i < correspondences.size(); ++i)
+      access.setValue(correspondences.voxel[i], int32_t(i));
+  }
+  openvdb::Int32Grid::ConstAccessor access(index->tree());
+  const double h = grid.voxel_mm;
+  const int steps = int(std::ceil(depth_mm / h));
+  PlanarColumns columns;
+  columns.begin.reserve(grid.samples.size() + 1);
+  columns.begin.push_back(0);
+  for (const SurfaceSample& sample : grid.samples) {
+    const glm::dvec3 p(sample.position), n(sample.normal);
+    int32_t last = -1;
+    for (int k = 0; k <= steps; ++k) {
+      const glm::dvec3 q = p - double(k) * h * n;
+      const openvdb::Coord c(int(std::lround(q.x / h)), int(std::lround(q.y / h)),
+                             int(std::lround(q.z / h)));
+      const int32_t i = access.getValue(c);
+      if (i < 0 || i == last) continue;
+      columns.voxel.push_back(size_t(i));
+      last = i;
+    }
+    columns.begin.push_back(columns.voxel.size());
+  }
+  return columns;
+}
+
+void refine_planar(const PlanarColumns& columns, const std::vector<glm::dvec3>& residual,
+                   const RefineParameters& parameters, SolutionValues& values) {
+  if (columns.begin.size() != residual.size() + 1)
+    throw Error("planar refine: columns and residuals differ in size");
+  std::vector<glm::dvec3> sum(values.size(), glm::dvec3(0.0));
+  std::vector<uint32_t> count(values.size(), 0);
+  for (size_t s = 0; s < residual.size(); ++s) {
+    const glm::dvec3 positive = glm::max(residual[s], 0.0);
+    glm::dvec3 carried = glm::min(residual[s], 0.0);
+    for (size_t k = columns.begin[s]; k < columns.begin[s + 1]; ++k) {
+      const size_t i = columns.voxel[k];
+      glm::dvec3 v = glm::dvec3(values[i]) + parameters.c_p * carried;
+      carried = glm::clamp(parameters.c_a * v, -2.0, 0.0);
+      v = glm::clamp(v + positive, 0.0, 1.0);  // uniform lightening of the whole column
+      sum[i] += v;
+      ++count[i];
+    }
+  }
+  for (size_t i = 0; i < values.size(); ++i)
+    if (count[i]) values[i] = glm::vec3(sum[i] / double(count[i]));
+}
+
+}  // namespace unscatter
