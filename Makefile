@@ -13,9 +13,13 @@ build: deps
 	cmake -S . -B $(BUILD) -DCMAKE_BUILD_TYPE=Release
 	cmake --build $(BUILD) -j$(JOBS)
 
+# The demo cube at 8 mm in compensate mode, with its quality report against the direct mode:
+# about 4 minutes on 2 cores (BENCHMARKS.md).
 demo: build
 	$(UNSCATTER) demo-model --out $(BUILD)/demo-model
-	$(UNSCATTER) print $(BUILD)/demo-model/demo.obj --up z --profile j750 --out out/demo --force
+	$(UNSCATTER) print $(BUILD)/demo-model/demo.obj --up z --size-mm 8 --profile j750 \
+	  --mode compensate --spp 32 --report-spp 64 --out out/demo --force
+	@echo "report: $$(pwd)/out/demo/report.html"
 
 test: build
 	cd $(BUILD) && ctest --output-on-failure -j$(JOBS) --timeout 900
