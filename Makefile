@@ -18,7 +18,7 @@ build: deps
 demo: build
 	$(UNSCATTER) demo-model --out $(BUILD)/demo-model
 	$(UNSCATTER) print $(BUILD)/demo-model/demo.obj --up z --size-mm 8 --profile j750 \
-	  --mode compensate --spp 32 --report-spp 64 --out out/demo --force
+	  --mode compensate --report-spp 64 --out out/demo --force
 	@echo "report: $$(pwd)/out/demo/report.html"
 
 test: build

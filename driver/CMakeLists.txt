@@ -25,6 +25,7 @@ set_target_properties(unscatter_j750_driver PROPERTIES
 target_link_options(unscatter_j750_driver PRIVATE -Wl,--exclude-libs,ALL -Wl,--no-undefined)
 
 add_executable(unscatter main.cpp cli_progress.cpp driver_loader.cpp demo_model.cpp chart_command.cpp
+                         evaluate_command.cpp
                          prediction_report.cpp)
 unscatter_target(unscatter)
 target_link_libraries(unscatter PRIVATE unscatter_abi unscatter_driver unscatter_calibration unscatter_formats

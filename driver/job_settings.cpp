@@ -25,7 +25,7 @@ JobSettings job_settings_from_abi(const unscatter_job_settings& s) {
     if (s.spp == 1) throw InputError("--spp: must be at least 2");
     if (s.spp > 0) {
       settings.refine.spp = s.spp;
-      settings.refine.start_spp = std::min<uint64_t>(settings.refine.start_spp, s.spp);
+      settings.refine.start_spp = std::max<uint64_t>(2, s.spp / 4);
     }
     if (s.ca != 0.0) {
       if (!(s.ca > 0.0 && s.ca <= 100.0)) throw InputError("--ca: must be in (0, 100]");

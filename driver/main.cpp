@@ -24,6 +24,7 @@
 #include "core/predict/slab_cli.h"
 #include "core/predict/surface_prediction.h"
 #include "driver/chart_command.h"
+#include "driver/evaluate_command.h"
 #include "driver/cli_progress.h"
 #include "driver/demo_model.h"
 #include "driver/driver_loader.h"
@@ -45,7 +46,7 @@ struct PrintArgs {
   std::string units;
   std::string scale;
   int iterations = 6;
-  uint64_t spp = 64;
+  uint64_t spp = 32;
   double ca = 4.0;
   double converged_de = 0.05;
   uint64_t report_spp = 128;
@@ -676,6 +677,8 @@ int main(int argc, char** argv) {
 
   ChartArgs chart_args;
   CLI::App* chart_app = add_chart_command(app, chart_args);
+  EvaluateArgs evaluate_args;
+  CLI::App* evaluate_app = add_evaluate_command(app, evaluate_args);
 
   try {
     app.parse(argc, argv);
@@ -721,6 +724,7 @@ int main(int argc, char** argv) {
     if (preview_app->parsed()) return run_preview(preview_args);
     if (predict_app->parsed()) return run_predict(predict_args);
     if (chart_app->parsed()) return run_chart(chart_args);
+    if (evaluate_app->parsed()) return run_evaluate(evaluate_args);
     if (demo->parsed()) {
       std::printf("%s\n", write_demo_model(demo_folder).string().c_str());
       return 0;

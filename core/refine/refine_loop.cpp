@@ -178,8 +178,10 @@ void run_refine_loop(const SolutionGrid& grid, const Correspondences& correspond
       state.best_mean_delta_e = record.mean_delta_e;
       state.best_iteration = it;
     }
-    // Converged: the mean moved less than the threshold between two predictions of equal paths.
-    const bool converged = !state.history.empty() && state.history.back().spp == record.spp &&
+    // Converged: the mean moved less than the threshold between two predictions at the full
+    // paths (earlier, fewer paths make the mean mostly noise, which barely moves).
+    const bool converged = !state.history.empty() && record.spp == settings.spp &&
+                           state.history.back().spp == record.spp &&
                            std::abs(state.history.back().mean_delta_e - record.mean_delta_e) <
                                settings.converged_delta_e;
     if (it >= settings.iterations || converged) {

@@ -7,7 +7,7 @@ duck=../shared/data/meshes/duck/Duck.glb
 out=$(mktemp -d)
 trap 'rm -rf "$out"' EXIT
 run() {
-  /usr/bin/time -f "%e %M" -o "$out/time" "$build/bin/unscatter" print "$duck" --size-mm "$2" \
+  /usr/bin/time -f "%e %M" -o "$out/time" "$build/bin/unscatter" print "$duck" --mode direct --size-mm "$2" \
     --profile j750 --out "$out/job" --force --quiet --threads "$1"
   read -r seconds kb < "$out/time"
   echo "$seconds $kb"

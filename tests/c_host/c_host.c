@@ -213,6 +213,7 @@ int main(int argc, char** argv) {
     memset(&settings, 0, sizeof settings);
     settings.struct_size = sizeof settings;
     settings.profile = argv[2];
+    settings.mode = "direct"; /* NULL would be the default, compensate: minutes, not seconds */
     settings.up = UNSCATTER_UP_Z;
     job = NULL;
     status = d->job_create_from_mesh(&settings, &mesh, &job, &error);

@@ -80,7 +80,7 @@ typedef struct unscatter_job_settings {
   /* Compensation (fields a host built against an older header lacks: its struct_size ends
    * before them, and the driver then uses the defaults). Zero: the default. */
   int32_t iterations;  /* most refinement iterations (default 6) */
-  uint32_t spp;        /* paths per surface sample and channel, last iterations (default 64) */
+  uint32_t spp;        /* paths per surface sample and channel, last iterations (default 32) */
   double ca;           /* Algorithm 1's darkening scale c_a in (0, 100] (default 4.0) */
   double converged_de; /* stop when the mean CIEDE2000 changes less (default 0.05; < 0: never) */
   uint32_t report_spp; /* paths of the report's predictions (default 128) */
