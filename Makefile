@@ -14,7 +14,7 @@ build: deps
 	cmake --build $(BUILD) -j$(JOBS)
 
 # The demo cube at 8 mm in compensate mode, with its quality report against the direct mode:
-# about 4 minutes on 2 cores (BENCHMARKS.md).
+# about 2 minutes on 2 cores (BENCHMARKS.md).
 demo: build
 	$(UNSCATTER) demo-model --out $(BUILD)/demo-model
 	$(UNSCATTER) print $(BUILD)/demo-model/demo.obj --up z --size-mm 8 --profile j750 \

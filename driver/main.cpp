@@ -24,10 +24,10 @@
 #include "core/predict/slab_cli.h"
 #include "core/predict/surface_prediction.h"
 #include "driver/chart_command.h"
-#include "driver/evaluate_command.h"
 #include "driver/cli_progress.h"
 #include "driver/demo_model.h"
 #include "driver/driver_loader.h"
+#include "driver/evaluate_command.h"
 #include "driver/job_settings.h"
 #include "driver/prediction_report.h"
 #include "formats/mesh_io.h"
@@ -289,6 +289,8 @@ class CancellableProgress : public Interrupter {
 PredictableJob prepare_predictable_job(ModelJobArgs args, Interrupter& interrupter,
                                        Diagnostics& diagnostics) {
   std::filesystem::path model = args.input;
+  std::optional<double> recorded_unit_mm;
+  std::optional<glm::dvec3> recorded_scale;
   if (std::filesystem::is_directory(model)) {
     const std::filesystem::path manifest_path = model / "job.json";
     std::ifstream file(manifest_path);
@@ -309,11 +311,23 @@ PredictableJob prepare_predictable_job(ModelJobArgs args, Interrupter& interrupt
       }
       if (args.profile.empty() && manifest.contains("profile"))
         args.profile = manifest["profile"].at("id").get<std::string>();
+      // The placement the job was printed with, so the same object is rebuilt.
+      if (manifest.contains("settings") && manifest["settings"].contains("placement")) {
+        const auto& placement = manifest["settings"]["placement"];
+        args.up = placement.at("up").get<std::string>();
+        if (placement.at("unit_mm").is_number())
+          recorded_unit_mm = placement["unit_mm"].get<double>();
+        const auto& scale = placement.at("scale");
+        recorded_scale = glm::dvec3(scale.at(0).get<double>(), scale.at(1).get<double>(),
+                                    scale.at(2).get<double>());
+      }
     } catch (const nlohmann::json::exception& e) {
       throw InputError(manifest_path.string() + ": " + e.what());
     }
     if (manifest.value("mode", std::string("direct")) != "direct")
-      throw InputError(manifest_path.string() + ": only direct-mode jobs can be previewed");
+      throw InputError(manifest_path.string() + ": a " + manifest.value("mode", std::string()) +
+                       " job; predict and preview rebuild direct-mode jobs (its own report: " +
+                       "report.html, or unscatter evaluate)");
   }
   if (args.profile.empty()) args.profile = "j750";
   const auto dirs = default_profile_dirs();
@@ -324,6 +338,12 @@ PredictableJob prepare_predictable_job(ModelJobArgs args, Interrupter& interrupt
   abi.struct_size = sizeof abi;
   abi.mode = "direct";
   if (!args.units.empty()) abi.unit_mm = unit_to_mm(args.units);
+  if (recorded_unit_mm) abi.unit_mm = *recorded_unit_mm;
+  if (recorded_scale) {
+    abi.scale[0] = recorded_scale->x;
+    abi.scale[1] = recorded_scale->y;
+    abi.scale[2] = recorded_scale->z;
+  }
   abi.size_mm = args.size_mm;
   abi.up = parse_up(args.up);
   abi.allow_open = args.allow_open ? 1 : 0;

@@ -1,5 +1,5 @@
 #pragma once
-// The `unscatter slab` command (issue 4, item 9) without its command-line library: argument
+// The `unscatter slab` command (§5.4 test bed) without its command-line library: argument
 // parsing helpers, the run, and the JSON and text output. The host (driver/main.cpp) binds its
 // options to a SlabCommandArgs and calls run_slab_command():
 //
