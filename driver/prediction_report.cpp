@@ -8,6 +8,7 @@
 
 #include "core/color/color.h"
 #include "core/common/error.h"
+#include "core/refine/refine_loop.h"
 #include "formats/atomic_output.h"
 
 namespace unscatter {
@@ -16,13 +17,11 @@ namespace fs = std::filesystem;
 
 namespace {
 
-std::vector<double> delta_e_per_sample(const SolutionGrid& grid,
-                                       const SurfacePrediction& prediction) {
-  std::vector<double> delta_e(grid.samples.size());
-  for (size_t s = 0; s < grid.samples.size(); ++s)
-    delta_e[s] = ciede2000(linear_rgb_to_lab(glm::dvec3(grid.samples[s].target)),
-                           linear_rgb_to_lab(glm::clamp(prediction.mean[s], 0.0, 1.0)));
-  return delta_e;
+// The original target of every sample (the core's delta_e_per_sample takes targets).
+std::vector<glm::vec3> sample_targets(const SolutionGrid& grid) {
+  std::vector<glm::vec3> targets(grid.samples.size());
+  for (size_t s = 0; s < targets.size(); ++s) targets[s] = grid.samples[s].target;
+  return targets;
 }
 
 // The value below which a fraction q of the sorted values lie (nearest rank).
@@ -93,7 +92,7 @@ PredictionSummary write_prediction_report(const fs::path& dir, const SolutionGri
   fs::remove_all(partial, ec);
   try {
     fs::create_directories(partial);
-    const std::vector<double> delta_e = delta_e_per_sample(grid, prediction);
+    const std::vector<double> delta_e = delta_e_per_sample(sample_targets(grid), prediction.mean);
     write_tsv(partial / "prediction.tsv", grid, prediction, delta_e);
 
     const PredictionSummary s = summarize(grid, prediction, delta_e);

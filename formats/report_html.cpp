@@ -48,25 +48,6 @@ std::string escape(const std::string& text) {
   return out;
 }
 
-/// A relative file path as a URL path: unreserved characters and '/' kept, everything else
-/// percent-encoded (a '#' or '?' in a file name would otherwise cut the link short).
-std::string url_path(const std::string& path) {
-  static const char* const kHex = "0123456789ABCDEF";
-  std::string out;
-  for (const char c : path) {
-    const auto u = static_cast<unsigned char>(c);
-    if ((u >= 'a' && u <= 'z') || (u >= 'A' && u <= 'Z') || (u >= '0' && u <= '9') || u == '-' ||
-        u == '_' || u == '.' || u == '~' || u == '/') {
-      out += c;
-    } else {
-      out += '%';
-      out += kHex[u >> 4];
-      out += kHex[u & 15];
-    }
-  }
-  return out;
-}
-
 /// Standard base64 (RFC 4648, with padding), as data: URIs want it.
 std::string base64(const std::vector<uint8_t>& bytes) {
   static const char* const kAlphabet =
@@ -351,6 +332,23 @@ void append_settings(std::string& html, const nlohmann::json& settings) {
 }
 
 }  // namespace
+
+std::string url_path(const std::string& path) {
+  static const char* const kHex = "0123456789ABCDEF";
+  std::string out;
+  for (const char c : path) {
+    const auto u = static_cast<unsigned char>(c);
+    if ((u >= 'a' && u <= 'z') || (u >= 'A' && u <= 'Z') || (u >= '0' && u <= '9') || u == '-' ||
+        u == '_' || u == '.' || u == '~' || u == '/') {
+      out += c;
+    } else {
+      out += '%';
+      out += kHex[u >> 4];
+      out += kHex[u & 15];
+    }
+  }
+  return out;
+}
 
 void write_report_html(const fs::path& dir, const ReportPage& page) {
   // Encode (and check) every image before writing anything, so that a bad image leaves no

@@ -41,6 +41,10 @@ struct ReportPage {
   nlohmann::json settings;  ///< the job's settings, shown as a definition list / preformatted JSON
 };
 
+/// A file path as a URL path: unreserved characters and '/' kept, everything else
+/// percent-encoded (a '#' or '?' in a file name would otherwise cut a link short).
+std::string url_path(const std::string& path);
+
 /// Writes every image to dir/<file> (PNG, creating folders) and dir/report.html, a self-contained
 /// page (no external resources: images embedded as data: URIs as well as written beside it,
 /// inline CSS, a small inline SVG line chart of iteration_mean_de2000 when it has 2+ values,

@@ -1,5 +1,7 @@
 #include "tests/browser_check.h"
 
+#include "formats/report_html.h"
+
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -31,22 +33,9 @@ std::string shell_quote(const std::string& text) {
   return out + "'";
 }
 
-/// A file:// URL of an absolute path, percent-encoding what a URL path cannot hold as is.
+/// A file:// URL of an absolute path (the report page's own percent-encoding).
 std::string file_url(const std::filesystem::path& path) {
-  static const char* const kHex = "0123456789ABCDEF";
-  std::string out = "file://";
-  for (const char c : path.string()) {
-    const auto u = static_cast<unsigned char>(c);
-    if ((u >= 'a' && u <= 'z') || (u >= 'A' && u <= 'Z') || (u >= '0' && u <= '9') || u == '-' ||
-        u == '_' || u == '.' || u == '~' || u == '/') {
-      out += c;
-    } else {
-      out += '%';
-      out += kHex[u >> 4];
-      out += kHex[u & 15];
-    }
-  }
-  return out;
+  return "file://" + url_path(path.string());
 }
 
 /// The value of data-images-loaded on the <body> tag, or empty.

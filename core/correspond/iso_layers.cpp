@@ -80,9 +80,10 @@ Correspondences compute_iso_layers(const SolutionGrid& grid, const Scene& scene,
               }
           if (!around.empty()) {
             std::vector<uint32_t> ring;
-            for (int n = 0; n < seen_count; ++n)
+            for (int candidate = 0; candidate < seen_count; ++candidate)
               for (int corner = 0; corner < 3; ++corner)
-                for (uint32_t t : around[welded.triangles[seen[n]][corner]]) ring.push_back(t);
+                for (uint32_t t : around[welded.triangles[seen[candidate]][corner]])
+                  ring.push_back(t);
             std::sort(ring.begin(), ring.end());
             ring.erase(std::unique(ring.begin(), ring.end()), ring.end());
             for (uint32_t t : ring) best = std::min(best, triangle_distance(scene, t, centre));

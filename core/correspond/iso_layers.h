@@ -39,8 +39,8 @@ struct Correspondences {
 /// `max_height_mm` outside it (in layer 0). Needs the nearest samples (compute_nearest_samples
 /// over at least that band). A voxel's depth is the smallest distance from its centre to the
 /// triangles of the nearest samples of itself and its 26 neighbours and to the triangles sharing
-/// a vertex of `welded` with those (triangles may be smaller than voxels); its layer is round(depth / voxel size). Deterministic; throws
-/// CancelledError on interruption.
+/// a vertex of `welded` with those (triangles may be smaller than voxels); its layer is round(depth
+/// / voxel size). Deterministic; throws CancelledError on interruption.
 Correspondences compute_iso_layers(const SolutionGrid& grid, const Scene& scene,
                                    const WeldedMesh& welded,
                                    const openvdb::Int32Grid& nearest_sample, double max_depth_mm,

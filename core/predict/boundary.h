@@ -17,7 +17,6 @@
 
 namespace unscatter {
 
-
 /// Where a ray meets the boundary.
 struct BoundaryCrossing {
   double distance = 0.0;   ///< along the (unit) ray direction [mm]

@@ -32,8 +32,8 @@ class SphereBoundary : public ::testing::Test {
     profile_ = new PrinterProfile(testing::shipped_profile("j750"));
     Diagnostics diagnostics;
     JobSettings settings = testing::direct_settings();
-    job_ = new JobState(prepare_job(testing::make_icosphere(kRadius, glm::dvec3(0.0), 5),
-                                       *profile_, settings, null_interrupter(), diagnostics));
+    job_ = new JobState(prepare_job(testing::make_icosphere(kRadius, glm::dvec3(0.0), 5), *profile_,
+                                    settings, null_interrupter(), diagnostics));
     // The icosphere is symmetric in each axis, so its placed bounds are centred on it.
     const Bounds b = scene_bounds(job_->scene);
     centre_ = 0.5 * (b.min + b.max);
@@ -262,8 +262,8 @@ TEST(DuckBoundary, ClearanceNeverExceedsTheDistanceToTheMesh) {
   Diagnostics diagnostics;
   JobSettings settings = testing::direct_settings();
   settings.placement.size_mm = 6.0;
-  const JobState job = prepare_job(load_mesh(data / "meshes/duck/Duck.glb", diagnostics),
-                                      profile, settings, null_interrupter(), diagnostics);
+  const JobState job = prepare_job(load_mesh(data / "meshes/duck/Duck.glb", diagnostics), profile,
+                                   settings, null_interrupter(), diagnostics);
   const Boundary boundary = Boundary(job.grid, profile.clear_coat_mm);
   std::mt19937_64 rng(3);
   std::uniform_real_distribution<double> unit(0.0, 1.0);

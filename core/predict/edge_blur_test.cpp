@@ -48,7 +48,8 @@ EdgeProfile predict_edge(double depth_mm) {
   const double top = coat + 1.5, middle = coat + 1.5;  // box from coat to coat + size
   MaterialGridBuilder builder(job.printer, profile);
   for (int k = 0; k < job.printer.nz; ++k) {
-    MaterialSlice slice = halftone_slice(job.grid, *job_solution_volume(job), profile, job.printer, job.halftone, k);
+    MaterialSlice slice =
+        halftone_slice(job.grid, *job_solution_volume(job), profile, job.printer, job.halftone, k);
     const double z = (k + 0.5) * job.printer.layer_mm;
     const double depth = top - z;
     for (int row = 0; row < slice.height; ++row)

@@ -28,8 +28,8 @@ TEST(Preview, BoundaryIntersectsRaysFromOutside) {
   const PrinterProfile profile = j750();
   Scene sphere = testing::make_icosphere(1.5, {0, 0, 0}, 4);
   Diagnostics diagnostics;
-  const JobState job =
-      prepare_job(std::move(sphere), profile, testing::direct_settings(), null_interrupter(), diagnostics);
+  const JobState job = prepare_job(std::move(sphere), profile, testing::direct_settings(),
+                                   null_interrupter(), diagnostics);
   const Boundary boundary = Boundary(job.grid, profile.clear_coat_mm);
   const glm::dvec3 centre = 0.5 * (boundary.bounds_min() + boundary.bounds_max());
   const glm::dvec3 eye = centre + glm::dvec3(0.0, -50.0, 0.0);
@@ -157,8 +157,8 @@ TEST(Preview, SameBytesWithOneAndTwoThreads) {
   Scene sphere = testing::make_icosphere(1.5, {0, 0, 0}, 4);
   sphere.colors.assign(sphere.positions.size(), glm::vec3(0.8f, 0.3f, 0.2f));
   Diagnostics diagnostics;
-  const JobState job =
-      prepare_job(std::move(sphere), profile, testing::direct_settings(), null_interrupter(), diagnostics);
+  const JobState job = prepare_job(std::move(sphere), profile, testing::direct_settings(),
+                                   null_interrupter(), diagnostics);
   const MaterialGrid medium = testing::job_material_grid(job, profile);
   const Boundary boundary = Boundary(job.grid, profile.clear_coat_mm);
   PreviewOptions options;
@@ -189,15 +189,16 @@ TEST(Preview, Cancels) {
   const PrinterProfile profile = j750();
   Scene sphere = testing::make_icosphere(1.5, {0, 0, 0}, 3);
   Diagnostics diagnostics;
-  const JobState job =
-      prepare_job(std::move(sphere), profile, testing::direct_settings(), null_interrupter(), diagnostics);
+  const JobState job = prepare_job(std::move(sphere), profile, testing::direct_settings(),
+                                   null_interrupter(), diagnostics);
   const MaterialGrid medium = testing::job_material_grid(job, profile);
   const Boundary boundary = Boundary(job.grid, profile.clear_coat_mm);
   PreviewOptions options;
   options.width = 64;
   options.paths = 1;
   StopAtOnce stop;
-  EXPECT_THROW(render_preview(scene_bounds(job.scene), medium, boundary, profile, options, stop), CancelledError);
+  EXPECT_THROW(render_preview(scene_bounds(job.scene), medium, boundary, profile, options, stop),
+               CancelledError);
 }
 
 // The command line: a model in, a square PNG of --width pixels out.

@@ -1,8 +1,8 @@
 #pragma once
-// Prediction of a laterally infinite slab (§5.4, DESIGN section 4 "Predict"): homogeneous or layered (top first),
-// with an optional clear coat on either face, through the same transport core (transport.h) as
-// whole prints. The sensor of DESIGN section 4 sits on the top face, looking along the normal:
-// paths enter along -z with the Fresnel transmittance at normal incidence as weight.
+// Prediction of a laterally infinite slab (§5.4, DESIGN section 4 "Predict"): homogeneous or
+// layered (top first), with an optional clear coat on either face, through the same transport core
+// (transport.h) as whole prints. The sensor of DESIGN section 4 sits on the top face, looking along
+// the normal: paths enter along -z with the Fresnel transmittance at normal incidence as weight.
 //  - light All (from all around): a path counts whichever face it leaves by; compare with the
 //    adding-doubling R_uniform.
 //  - light Top (from the upper half-space only): a path counts only when it leaves through the

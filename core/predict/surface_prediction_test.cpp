@@ -75,7 +75,8 @@ class SpherePrediction : public ::testing::Test {
     Scene sphere = testing::make_icosphere(1.5, {0, 0, 0}, 4);
     sphere.colors.assign(sphere.positions.size(), glm::vec3(0.8f, 0.3f, 0.2f));
     Diagnostics diagnostics;
-    job = prepare_job(std::move(sphere), profile, testing::direct_settings(), null_interrupter(), diagnostics);
+    job = prepare_job(std::move(sphere), profile, testing::direct_settings(), null_interrupter(),
+                      diagnostics);
   }
   PrinterProfile profile;
   JobState job;
@@ -133,8 +134,8 @@ TEST(SurfacePrediction, BigStepsAgreeWithThePlainWalk) {
   Scene sphere = testing::make_icosphere(3.0, {0, 0, 0}, 4);
   sphere.colors.assign(sphere.positions.size(), glm::vec3(0.8f, 0.3f, 0.2f));
   Diagnostics diagnostics;
-  const JobState job =
-      prepare_job(std::move(sphere), profile, testing::direct_settings(), null_interrupter(), diagnostics);
+  const JobState job = prepare_job(std::move(sphere), profile, testing::direct_settings(),
+                                   null_interrupter(), diagnostics);
   const SurfacePrediction big = predict(job, profile, 8, 3, true);
   const SurfacePrediction plain = predict(job, profile, 8, 4, false);
   EXPECT_GT(big.counters.shell_steps, 0u);

@@ -20,7 +20,7 @@ using Cmykw = std::array<float, kMixingMaterials>;
 
 /// One printing material.
 struct Material {
-  std::string name;                ///< e.g. "VeroCyan-V"
+  std::string name;  ///< e.g. "VeroCyan-V"
   MaterialRole role = MaterialRole::White;
   std::array<unsigned char, 3> label{255, 255, 255};  ///< its colour in the slice PNGs
   glm::dvec3 sigma_t{6.0, 9.0, 24.0};                 ///< extinction per R,G,B [1/mm]
@@ -45,8 +45,8 @@ struct CmykwTable {
 
 /// Everything unscatter knows about one printer.
 struct PrinterProfile {
-  std::string id;       ///< e.g. "j750"
-  std::string name;     ///< human-readable
+  std::string id;    ///< e.g. "j750"
+  std::string name;  ///< human-readable
   std::string vendor;
   std::filesystem::path source;  ///< the JSON file it was read from
   std::array<double, 3> tray_mm{490.0, 390.0, 200.0};
