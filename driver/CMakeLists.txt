@@ -24,12 +24,19 @@ set_target_properties(unscatter_j750_driver PROPERTIES
   LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib/unscatter/drivers)
 target_link_options(unscatter_j750_driver PRIVATE -Wl,--exclude-libs,ALL -Wl,--no-undefined)
 
-add_executable(unscatter main.cpp cli_progress.cpp driver_loader.cpp demo_model.cpp chart_command.cpp
-                         evaluate_command.cpp
-                         prediction_report.cpp)
+# The parts of the `unscatter` host that unit tests link; the rest is tested through the binary.
+add_library(unscatter_host STATIC slab_report.cpp)
+unscatter_target(unscatter_host)
+target_link_libraries(unscatter_host PUBLIC unscatter_core)
+
+add_executable(unscatter main.cpp command_common.cpp print_command.cpp predict_command.cpp
+                         profiles_command.cpp calibrate_command.cpp slab_command.cpp
+                         demo_model_command.cpp chart_command.cpp evaluate_command.cpp
+                         cli_progress.cpp driver_loader.cpp demo_model.cpp prediction_report.cpp)
 unscatter_target(unscatter)
-target_link_libraries(unscatter PRIVATE unscatter_abi unscatter_driver unscatter_calibration unscatter_formats
-                                        unscatter_core CLI11::CLI11 ${CMAKE_DL_LIBS})
+target_link_libraries(unscatter PRIVATE unscatter_host unscatter_abi unscatter_driver
+                                        unscatter_calibration unscatter_formats unscatter_core
+                                        CLI11::CLI11 ${CMAKE_DL_LIBS})
 target_compile_definitions(unscatter PRIVATE UNSCATTER_VERSION="${PROJECT_VERSION}"
   UNSCATTER_SYSTEM_DRIVER_DIR="/usr/lib/unscatter/drivers")
 set_target_properties(unscatter PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)

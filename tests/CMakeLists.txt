@@ -10,7 +10,7 @@ file(GLOB_RECURSE TEST_SOURCES CONFIGURE_DEPENDS
 
 add_library(unscatter_test_support STATIC test_support.cpp browser_check.cpp)
 unscatter_target(unscatter_test_support)
-target_link_libraries(unscatter_test_support PUBLIC unscatter_driver unscatter_calibration unscatter_formats unscatter_core GTest::gtest)
+target_link_libraries(unscatter_test_support PUBLIC unscatter_host unscatter_driver unscatter_calibration unscatter_formats unscatter_core GTest::gtest)
 target_compile_definitions(unscatter_test_support PUBLIC
   UNSCATTER_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   UNSCATTER_BINARY="$<TARGET_FILE:unscatter>")

@@ -14,7 +14,7 @@
 
 #include "core/common/error.h"
 #include "core/predict/shell_tracing.h"
-#include "core/predict/slab_cli.h"
+#include "core/predict/slab_layer_text.h"
 #include "tests/test_support.h"
 
 namespace unscatter {

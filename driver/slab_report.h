@@ -1,14 +1,16 @@
 #pragma once
-// The `unscatter slab` command (§5.4 test bed) without its command-line library: argument
-// parsing helpers, the run, and the JSON and text output. The host (driver/main.cpp) binds its
-// options to a SlabCommandArgs and calls run_slab_command():
+// The `unscatter slab` command (§5.4 test bed) without its command-line library: the arguments
+// as given, the slab and run options they describe, the run, and its JSON and text output. It
+// is a library of its own so that unit tests link it; driver/slab_command.h binds the options
+// and calls run_slab_command():
 //
 //   unscatter slab (--albedo A[,G,B] --sigma-t S[,G,B] --thickness-mm T |
 //                   --layer ALBEDO:SIGMA_T:THICKNESS_MM[:G] ...) [--g 0.4] [--ior 1.5]
 //                   [--light all|top] [--spp K] [--seed 0] [--coat-mm C] [--threads N] [--json]
 //
 // In --layer, each of ALBEDO, SIGMA_T and G may itself be a comma list (one value or one per
-// channel), e.g. --layer 0.99947:6,9,24:1.0 --layer 0.9:6,9,24:5:0.3.
+// channel), e.g. --layer 0.99947:6,9,24:1.0 --layer 0.9:6,9,24:5:0.3 (the text form of
+// core/predict/slab_layer_text.h).
 #include <cstdint>
 #include <iosfwd>
 #include <optional>
@@ -41,14 +43,6 @@ struct SlabCommandArgs {
                                        ///< a host may offer --no-shell-tracing for checks)
   bool json = false;                   ///< --json
 };
-
-/// Parses "V" or "V1,V2,V3" into numbers; throws Error naming `what` on anything else (empty
-/// fields, junk after a number, non-finite values).
-std::vector<double> parse_channel_values(const std::string& text, const std::string& what);
-
-/// Parses one --layer value "ALBEDO:SIGMA_T:THICKNESS_MM[:G]"; `default_g` stands in for a
-/// missing G. Throws Error naming the layer text.
-SlabLayer parse_slab_layer(const std::string& text, const std::vector<double>& default_g);
 
 /// "all" or "top"; throws Error otherwise.
 SlabLight parse_slab_light(const std::string& text);

@@ -1,0 +1,59 @@
+#include "driver/calibrate_command.h"
+
+#include <CLI/CLI.hpp>
+#include <cstdint>
+#include <iostream>
+
+#include "core/common/thread_limit.h"
+#include "driver/cli_progress.h"
+#include "driver/command_common.h"
+
+namespace unscatter {
+
+CLI::App* add_calibrate_command(CLI::App& app, CalibrateArgs& args) {
+  CalibrateOptions& options = args.options;
+  CLI::App* calibrate = app.add_subcommand(
+      "calibrate", "Derive material albedos and the RGB -> CMYKW table; write a new profile");
+  calibrate->add_option("--base", options.base, "Profile to calibrate (name or path)")
+      ->capture_default_str();
+  calibrate->add_option("--out", options.out,
+                        "The calibrated profile (default: <user profile folder>/<id>.json)");
+  calibrate->add_option("--table-size", options.table_size, "Table nodes per axis")
+      ->capture_default_str()
+      ->check(CLI::Range(2, 65));
+  calibrate
+      ->add_option("--mixture-levels", options.mixture_levels,
+                   "C, M, Y, K levels of the mixture grid")
+      ->capture_default_str()
+      ->check(CLI::Range(2, 32));
+  calibrate->add_option("--patches", options.patches,
+                        "Measured patch colours, CSV of material,R,G,B (8-bit sRGB)");
+  calibrate->add_option("--reflectance", args.reflectance, "elek2017-eq4 or monte-carlo")
+      ->capture_default_str();
+  calibrate
+      ->add_option("--curve-spp", options.curve_spp,
+                   "Paths per albedo when tracing the Monte Carlo curve R_mc")
+      ->capture_default_str()
+      ->check(CLI::Range(std::uint64_t(2), std::uint64_t(1) << 30));
+  calibrate->add_option("--threads", args.threads, "Worker threads (0: all cores)")
+      ->capture_default_str()
+      ->check(CLI::NonNegativeNumber);
+  calibrate->add_option(
+      "--id", options.id,
+      "Id of the new profile (default: stem of --out, else <base id>-calibrated)");
+  calibrate->add_option("--name", options.name, "Name of the new profile");
+  calibrate->add_option("--seed", options.seed, "Random seed")->capture_default_str();
+  return calibrate;
+}
+
+int run_calibrate(const CalibrateArgs& args) {
+  CalibrateOptions options = args.options;
+  options.reflectance_model = parse_reflectance_model(args.reflectance);
+  const auto limit = limit_threads(args.threads);
+  CliProgress progress;
+  CancellableProgress interrupter(progress);
+  cancel_on_sigint();
+  return calibrate_command(options, std::cerr, interrupter);
+}
+
+}  // namespace unscatter

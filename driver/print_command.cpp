@@ -1,0 +1,221 @@
+#include "driver/print_command.h"
+
+#include <CLI/CLI.hpp>
+#include <cstdio>
+#include <filesystem>
+#include <glm/vec3.hpp>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <stdexcept>
+#include <vector>
+
+#include "core/common/error.h"
+#include "driver/cli_progress.h"
+
+namespace unscatter {
+namespace {
+
+glm::dvec3 parse_scale(const std::string& text) {
+  std::vector<double> values;
+  std::stringstream stream(text);
+  std::string item;
+  while (std::getline(stream, item, ',')) {
+    try {
+      size_t used = 0;
+      values.push_back(std::stod(item, &used));
+      if (used != item.size()) throw std::invalid_argument(item);
+    } catch (const std::exception&) {
+      throw InputError("--scale: '" + text + "' is not SX,SY,SZ (numbers)");
+    }
+  }
+  if (values.size() == 1) return glm::dvec3(values[0]);
+  if (values.size() != 3) throw InputError("--scale: '" + text + "' needs 1 or 3 numbers");
+  return {values[0], values[1], values[2]};
+}
+
+// Host side of the progress callback: a new stage name starts a bar, 100 % ends it.
+struct ProgressRelay {
+  CliProgress* progress;
+  std::string stage;
+  bool open = false;
+};
+
+extern "C" void relay_progress(void* user, const char* stage, int percent) {
+  auto* relay = static_cast<ProgressRelay*>(user);
+  if (!relay->open || relay->stage != stage) {
+    if (relay->open) relay->progress->end();
+    relay->stage = stage;
+    relay->progress->start(stage);
+    relay->open = true;
+  }
+  if (percent >= 100) {
+    relay->progress->end();
+    relay->open = false;
+  } else {
+    relay->progress->wasInterrupted(percent);
+  }
+}
+
+extern "C" void relay_message(void* user, const char* message) {
+  static_cast<CliProgress*>(user)->clear_line();
+  std::fprintf(stderr, "%s\n", message);
+}
+
+// Turns a status into the host's exit code and one-line message.
+int report_failure(unscatter_status status, const unscatter_driver_v1& driver, char* message,
+                   CliProgress& progress) {
+  progress.clear_line();
+  const std::string text = message ? message : "unknown error";
+  driver.free_string(message);
+  if (status == UNSCATTER_ERROR_CANCELLED) {
+    std::fprintf(stderr, "unscatter: cancelled: %s; nothing was written\n", text.c_str());
+    return 130;
+  }
+  std::fprintf(stderr, "unscatter: error: %s\n", text.c_str());
+  return status == UNSCATTER_ERROR_INTERNAL ? 2 : 1;
+}
+
+}  // namespace
+
+CLI::App* add_print_command(CLI::App& app, PrintArgs& args) {
+  CLI::App* print = app.add_subcommand("print", "Turn a textured mesh into a printer slice stack");
+  print->add_option("model", args.model, "Model file (.glb, .gltf, .obj)")->required();
+  print->add_option("--profile", args.profile, "Printer profile name or JSON path")
+      ->capture_default_str();
+  print->add_option("--out", args.out, "Job folder to write")->required();
+  print
+      ->add_option("--mode", args.mode,
+                   "compensate (the refinement loop of the paper), planar (the same loop with "
+                   "Elek et al. 2017's straight columns) or direct (texture in a 0.1 mm shell over "
+                   "white, no compensation)")
+      ->capture_default_str();
+  print->add_option("--iterations", args.iterations, "Most refinement iterations (compensate)")
+      ->check(CLI::Range(1, 1000))
+      ->capture_default_str();
+  print
+      ->add_option("--spp", args.spp,
+                   "Paths per surface sample and channel in the last iterations (compensate; the "
+                   "first use a quarter of them)")
+      ->check(CLI::Range(uint64_t(2), uint64_t(1) << 20))
+      ->capture_default_str();
+  print
+      ->add_option("--ca", args.ca,
+                   "Algorithm 1's darkening scale c_a in (0, 100] (the paper uses 12)")
+      ->check([](const std::string& text) {
+        try {
+          const double v = std::stod(text);
+          return v > 0.0 && v <= 100.0 ? std::string() : std::string("must be in (0, 100]");
+        } catch (...) {
+          return std::string("must be a number in (0, 100]");
+        }
+      })
+      ->capture_default_str();
+  print
+      ->add_option("--converged-de", args.converged_de,
+                   "Stop the loop when its mean CIEDE2000 changes less than this (0: run every "
+                   "iteration)")
+      ->check(CLI::Range(0.0, 100.0))
+      ->capture_default_str();
+  print
+      ->add_option("--report-spp", args.report_spp,
+                   "Paths per sample and channel of the report's predictions")
+      ->check(CLI::Range(uint64_t(2), uint64_t(1) << 20))
+      ->capture_default_str();
+  print->add_flag("--resume", args.resume,
+                  "Continue a killed compensate job from its last finished iteration (the "
+                  "checkpoint in OUT.partial/); refused when the model, profile or settings "
+                  "differ");
+  print->add_flag("--report", args.report,
+                  "Predict and report also in direct mode (compensate always reports)");
+  print->add_option("--units", args.units,
+                    "Model units: mm, cm, m, in (default mm; glTF is metres unless given)");
+  print->add_option("--scale", args.scale, "Scale per model axis SX,SY,SZ (or one factor)");
+  print->add_option("--size-mm", args.size_mm, "Scale uniformly: longest side in mm");
+  print->add_option("--up", args.up, "Model axis that points up: x, y, z")->capture_default_str();
+  print->add_option("--seed", args.seed, "Random seed")->capture_default_str();
+  print->add_option("--threads", args.threads, "Worker threads (0: all cores)")
+      ->capture_default_str();
+  print->add_flag("--force", args.force, "Replace an existing job folder");
+  print->add_flag("--allow-open", args.allow_open, "Print meshes that are not closed");
+  print->add_flag("--quiet", args.quiet, "No progress output");
+  print->add_option("--format", args.format, "Output format (see `unscatter formats`)")
+      ->capture_default_str();
+  print->add_option("--driver", args.host.driver,
+                    "Driver to use (default j750; see `unscatter drivers`)");
+  print->add_option("--driver-path", args.host.driver_paths, "Extra folder to search for drivers");
+  return print;
+}
+
+std::string join_command_line(int argc, char** argv) {
+  std::string line;
+  for (int i = 0; i < argc; ++i) {
+    if (i) line += ' ';
+    line += argv[i];
+  }
+  return line;
+}
+
+int run_print(const PrintArgs& args, const std::string& command_line) {
+  const unscatter_driver_v1& driver = pick_driver(args.host);
+  CliProgress progress(args.quiet);
+  cancel_on_sigint();
+
+  unscatter_job_settings settings{};
+  settings.struct_size = sizeof settings;
+  settings.profile = args.profile.c_str();
+  settings.mode = args.mode.c_str();
+  if (!args.units.empty()) settings.unit_mm = unit_to_mm(args.units);
+  if (!args.scale.empty()) {
+    const glm::dvec3 scale = parse_scale(args.scale);
+    settings.scale[0] = scale.x;
+    settings.scale[1] = scale.y;
+    settings.scale[2] = scale.z;
+  }
+  settings.size_mm = args.size_mm;
+  settings.up = parse_up(args.up);
+  settings.seed = args.seed;
+  settings.iterations = args.iterations;
+  settings.spp = uint32_t(args.spp);
+  settings.ca = args.ca;
+  settings.converged_de = args.converged_de > 0.0 ? args.converged_de : -1.0;
+  settings.report_spp = uint32_t(args.report_spp);
+  settings.report = args.report ? 1 : 0;
+  settings.out_dir = args.out.c_str();
+  settings.resume = args.resume ? 1 : 0;
+  settings.force = args.force ? 1 : 0;
+  settings.threads = args.threads;
+  settings.allow_open = args.allow_open ? 1 : 0;
+  settings.command_line = command_line.c_str();
+  settings.on_message = relay_message;
+  settings.message_user = &progress;
+
+  if (std::filesystem::exists(args.out) && !args.force && !args.resume)
+    throw OutputError(args.out + ": already exists (use --force to replace it)");
+  ProgressRelay relay{&progress, "", false};
+  char* error = nullptr;
+  unscatter_job* job = nullptr;
+  unscatter_status status =
+      driver.job_create_from_file(&settings, args.model.c_str(), &job, &error);
+  if (status != UNSCATTER_OK) return report_failure(status, driver, error, progress);
+  status = driver.job_run(job, relay_progress, &relay, cancel_flag(), &error);
+  if (status == UNSCATTER_OK)
+    status = driver.job_export(job, args.format.c_str(), args.out.c_str(), args.force ? 1 : 0,
+                               relay_progress, &relay, cancel_flag(), &error);
+  if (status != UNSCATTER_OK) {
+    driver.job_free(job);
+    return report_failure(status, driver, error, progress);
+  }
+  char* manifest_text = nullptr;
+  if (driver.job_manifest(job, &manifest_text, nullptr) == UNSCATTER_OK && !args.quiet) {
+    const auto manifest = nlohmann::json::parse(manifest_text);
+    progress.clear_line();
+    std::fprintf(stderr, "wrote %s (%s): %d slices of %d x %d voxels\n", args.out.c_str(),
+                 args.format.c_str(), manifest["slice_count"].get<int>(),
+                 manifest["voxels"][0].get<int>(), manifest["voxels"][1].get<int>());
+  }
+  driver.free_string(manifest_text);
+  driver.job_free(job);
+  return 0;
+}
+
+}  // namespace unscatter
