@@ -16,8 +16,10 @@
 #include "calibration/reflectance_mc.h"
 #include "core/color/color.h"
 #include "core/common/error.h"
+#include "core/gamut/printer_gamut.h"
 #include "formats/atomic_output.h"
 #include "formats/cmykw_table_io.h"
+#include "formats/gamut_io.h"
 #include "formats/profile_json.h"
 
 namespace unscatter {
@@ -338,6 +340,15 @@ CalibrationResult calibrate(const CalibrateOptions& options, Interrupter& interr
     *log << line;
   }
 
+  // The gamut the job maps targets into, from the same mixtures and curve as the table.
+  result.gamut = PrinterGamut::from_profile(profile, curve).boundary();
+  if (log) {
+    char line[160];
+    std::snprintf(line, sizeof line, "printer gamut: L* %.2f to %.2f, %d hue sectors\n",
+                  result.gamut.min_lightness, result.gamut.max_lightness, result.gamut.hue_sectors);
+    *log << line;
+  }
+
   // Files: PROFILE.json and PROFILE.data/cmykw_table.tsv beside it.
   const fs::path out_dir = out_path.parent_path();
   const std::string stem = out_path.stem().string();
@@ -354,6 +365,11 @@ CalibrationResult calibrate(const CalibrateOptions& options, Interrupter& interr
   const std::string comment = "RGB -> CMYKW table of profile " + id + "\n" + command;
   write_atomically(result.table_path,
                    [&](const fs::path& path) { write_cmykw_table(result.table, path, comment); });
+  const std::string gamut_relative = stem + ".data/gamut.tsv";
+  result.gamut_path = out_dir / gamut_relative;
+  write_atomically(result.gamut_path, [&](const fs::path& path) {
+    write_gamut_tsv(result.gamut, path, "printer gamut of profile " + id + "\n" + command);
+  });
   const std::string curve_relative = stem + ".data/reflectance_mc.tsv";
   if (!traced.albedo.empty()) {
     result.curve_path = out_dir / curve_relative;
@@ -388,7 +404,8 @@ CalibrationResult calibrate(const CalibrateOptions& options, Interrupter& interr
                         {"display_colors", options.patches.empty()
                                                ? std::string("DESIGN section 3")
                                                : "patches " + options.patches.filename().string()},
-                        {"table_size", options.table_size}};
+                        {"table_size", options.table_size},
+                        {"gamut", gamut_relative}};
   if (!traced.albedo.empty()) {
     doc["calibration"]["reflectance_curve"] = curve_relative;
     doc["calibration"]["curve_spp"] = traced.spp;

@@ -61,6 +61,9 @@ struct CalibrationResult {
   std::filesystem::path table_path;    ///< its table file (in "<stem>.data/" beside it)
   /// The traced R_mc ("<stem>.data/reflectance_mc.tsv"); empty unless traced here.
   std::filesystem::path curve_path;
+  /// The printer gamut of the calibrated mixtures ("<stem>.data/gamut.tsv").
+  std::filesystem::path gamut_path;
+  GamutBoundary gamut;
   /// Display colour used and albedo found per mixing material, in Cmykw order.
   std::array<std::array<int, 3>, kMixingMaterials> display_srgb{};
   std::array<glm::dvec3, kMixingMaterials> albedo{};

@@ -84,6 +84,11 @@ TEST(Calibrate, ReducedRunReproducesTheShippedJ750) {
 
   const PrinterProfile reduced = load_profile(options.out, {shipped_dir()}, ProfileUse::Print);
   EXPECT_EQ(reduced.id, "j750");
+  // The gamut comes from the mixtures and the curve, not the table's size: the shipped one.
+  ASSERT_FALSE(shipped.gamut.empty()) << "j750 should store its gamut (calibration.gamut)";
+  EXPECT_EQ(reduced.gamut.max_chroma, shipped.gamut.max_chroma);
+  EXPECT_EQ(reduced.gamut.min_lightness, shipped.gamut.min_lightness);
+  EXPECT_EQ(reduced.gamut.max_lightness, shipped.gamut.max_lightness);
   EXPECT_EQ(reduced.name, shipped.name);
   EXPECT_EQ(reduced.mixture_levels, shipped.mixture_levels);
   for (const Material& m : shipped.materials) {

@@ -8,6 +8,7 @@
 
 #include "core/color/color.h"
 #include "core/common/error.h"
+#include "core/common/quantile.h"
 #include "core/refine/refine_loop.h"
 #include "formats/atomic_output.h"
 
@@ -16,20 +17,6 @@ namespace unscatter {
 namespace fs = std::filesystem;
 
 namespace {
-
-// The original target of every sample (the core's delta_e_per_sample takes targets).
-std::vector<glm::vec3> sample_targets(const SolutionGrid& grid) {
-  std::vector<glm::vec3> targets(grid.samples.size());
-  for (size_t s = 0; s < targets.size(); ++s) targets[s] = grid.samples[s].target;
-  return targets;
-}
-
-// The value below which a fraction q of the sorted values lie (nearest rank).
-double quantile(const std::vector<double>& sorted, double q) {
-  if (sorted.empty()) return 0.0;
-  const size_t rank = std::min(sorted.size() - 1, size_t(q * double(sorted.size())));
-  return sorted[rank];
-}
 
 void write_tsv(const fs::path& path, const SolutionGrid& grid, const SurfacePrediction& prediction,
                const std::vector<double>& delta_e) {
@@ -70,8 +57,8 @@ PredictionSummary summarize(const SolutionGrid& grid, const SurfacePrediction& p
       summary.largest_stderr = std::max(summary.largest_stderr, prediction.stderr_of_mean[s][c]);
   }
   std::sort(delta_e.begin(), delta_e.end());
-  summary.median_delta_e = quantile(delta_e, 0.5);
-  summary.p95_delta_e = quantile(delta_e, 0.95);
+  summary.median_delta_e = sorted_quantile(delta_e, 0.5);
+  summary.p95_delta_e = sorted_quantile(delta_e, 0.95);
   summary.max_delta_e = delta_e.back();
   return summary;
 }
@@ -92,7 +79,7 @@ PredictionSummary write_prediction_report(const fs::path& dir, const SolutionGri
   fs::remove_all(partial, ec);
   try {
     fs::create_directories(partial);
-    const std::vector<double> delta_e = delta_e_per_sample(sample_targets(grid), prediction.mean);
+    const std::vector<double> delta_e = delta_e_per_sample(grid.targets(), prediction.mean);
     write_tsv(partial / "prediction.tsv", grid, prediction, delta_e);
 
     const PredictionSummary s = summarize(grid, prediction, delta_e);

@@ -16,6 +16,7 @@
 
 #include "core/common/error.h"
 #include "formats/cmykw_table_io.h"
+#include "formats/gamut_io.h"
 #include "formats/reflectance_curve_io.h"
 
 namespace unscatter {
@@ -852,6 +853,29 @@ PrinterProfile build_profile(const std::vector<Layer>& chain, const Validator& v
           p.reflectance_curve.emplace_back(rows.albedo[i], rows.reflectance[i]);
       } catch (const std::exception& e) {
         fail(layer.path, "calibration.reflectance_curve", e.what());
+      }
+      break;
+    }
+    // The gamut calibration stored with the table: only from the layer that names the table,
+    // so a derived profile with its own table never inherits a gamut of another one's.
+    for (const Layer& layer : chain) {
+      const auto mapping = layer.doc.find("mapping");
+      const bool names_table =
+          mapping != layer.doc.end() && mapping->is_object() && mapping->contains("table");
+      const auto calibration = layer.doc.find("calibration");
+      const bool has_calibration = calibration != layer.doc.end() && calibration->is_object();
+      const auto gamut = has_calibration ? calibration->find("gamut") : layer.doc.end();
+      const bool names_gamut = has_calibration && gamut != calibration->end();
+      if (!names_table && !names_gamut) continue;
+      if (names_gamut) {
+        if (!gamut->is_string()) fail(layer.path, "calibration.gamut", "expected a file name");
+        fs::path file = gamut->get<std::string>();
+        if (file.is_relative()) file = layer.path.parent_path() / file;
+        try {
+          p.gamut = read_gamut_tsv(file);
+        } catch (const std::exception& e) {
+          fail(layer.path, "calibration.gamut", e.what());
+        }
       }
       break;
     }

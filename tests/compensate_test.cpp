@@ -124,6 +124,31 @@ TEST(Compensate, KilledJobResumesToTheSameBytesOnAnyThreadCount) {
   ASSERT_EQ(std::system(("bash '" + script.string() + "'").c_str()), 0);
   ASSERT_TRUE(fs::exists(checkpoint)) << "the job never wrote a checkpoint";
   ASSERT_FALSE(fs::exists(killed)) << "the job finished before it could be killed";
+
+  // Its checkpoint belongs to this model, profile and settings: any other is refused, and the
+  // unfinished job is left as it was for the right command.
+  const fs::path other_model = make_chart(dir, "other", 3.0, 1.0);
+  const fs::path other_profile = dir.path / "j750-copy.json";
+  testing::write_file(other_profile,
+                      R"({"id": "j750-copy", "name": "J750 copy", "inherits": "j750"})");
+  const struct {
+    std::string command, differs;
+  } foreign[] = {
+      {"print '" + glb.string() + "' --out '" + killed.string() + "'" + common + " --ca 2 --resume",
+       "settings differs"},
+      {"print '" + glb.string() + "' --out '" + killed.string() + "'" + common + " --profile '" +
+           other_profile.string() + "' --resume",
+       "profile differs"},
+      {"print '" + other_model.string() + "' --out '" + killed.string() + "'" + common +
+           " --resume",
+       "model differs"},
+  };
+  for (const auto& f : foreign) {
+    EXPECT_NE(run_unscatter(f.command, &out), 0) << f.command;
+    EXPECT_NE(out.find(f.differs), std::string::npos) << f.command << ": " << out;
+    EXPECT_TRUE(fs::exists(checkpoint)) << f.command;
+    EXPECT_FALSE(fs::exists(killed)) << f.command;
+  }
   ASSERT_EQ(run_unscatter("print '" + glb.string() + "' --out '" + killed.string() + "'" + common +
                               " --resume",
                           &out),

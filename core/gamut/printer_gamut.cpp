@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <numbers>
+#include <string>
 
 #include "core/color/color.h"
 #include "core/common/error.h"
@@ -78,6 +79,24 @@ PrinterGamut PrinterGamut::from_profile(const PrinterProfile& profile,
   for (const Cmykw& m : cmykw_mixture_grid(levels))
     colours.push_back(mixture.predict_linear_rgb(m));
   return PrinterGamut(colours);
+}
+
+PrinterGamut::PrinterGamut(const GamutBoundary& boundary) {
+  if (boundary.hue_sectors != kHueSectors || boundary.lightness_steps != kLightnessSteps ||
+      boundary.max_chroma.size() != size_t(kHueSectors) * kLightnessSteps)
+    throw Error("printer gamut: a stored gamut of " + std::to_string(boundary.hue_sectors) +
+                " hue sectors x " + std::to_string(boundary.lightness_steps) +
+                " lightness steps, this build uses " + std::to_string(kHueSectors) + " x " +
+                std::to_string(kLightnessSteps));
+  if (!(boundary.min_lightness <= boundary.max_lightness))
+    throw Error("printer gamut: a stored gamut whose lightness range is empty");
+  chroma_ = boundary.max_chroma;
+  min_l_ = boundary.min_lightness;
+  max_l_ = boundary.max_lightness;
+}
+
+GamutBoundary PrinterGamut::boundary() const {
+  return {kHueSectors, kLightnessSteps, chroma_, min_l_, max_l_};
 }
 
 bool PrinterGamut::contains_lab(const glm::dvec3& lab) const {

@@ -32,6 +32,10 @@ class PrinterGamut {
   /// the rest) predicted by the tonal mixture model with `curve` (cmykw_mixture.h).
   static PrinterGamut from_profile(const PrinterProfile& profile, const ReflectanceCurve& curve,
                                    int levels = 24);
+  /// A stored gamut (calibration data); throws Error when its dimensions are not this class's.
+  explicit PrinterGamut(const GamutBoundary& boundary);
+  /// The descriptor, for storing with the profile.
+  GamutBoundary boundary() const;
 
   /// Whether a CIELAB colour lies inside (within the descriptor's resolution).
   bool contains_lab(const glm::dvec3& lab) const;

@@ -40,6 +40,23 @@ class Gamut : public ::testing::Test {
   static inline ReflectanceCurve* curve_ = nullptr;
 };
 
+// The job uses the gamut calibration stored; it must be the one the profile's own mixtures
+// and curve give (floats as written; the curve read back from its TSV).
+TEST_F(Gamut, StoredGamutIsTheOneTheMixturesGive) {
+  ASSERT_FALSE(profile_->gamut.empty()) << "j750 should store its gamut (calibration.gamut)";
+  const GamutBoundary computed = PrinterGamut::from_profile(*profile_, *curve_).boundary();
+  const GamutBoundary& stored = profile_->gamut;
+  ASSERT_EQ(stored.max_chroma.size(), computed.max_chroma.size());
+  EXPECT_NEAR(stored.min_lightness, computed.min_lightness, 1e-6);
+  EXPECT_NEAR(stored.max_lightness, computed.max_lightness, 1e-6);
+  double worst = 0.0;
+  for (size_t i = 0; i < stored.max_chroma.size(); ++i) {
+    ASSERT_EQ(stored.max_chroma[i] < 0.0f, computed.max_chroma[i] < 0.0f) << "cell " << i;
+    worst = std::max(worst, double(std::abs(stored.max_chroma[i] - computed.max_chroma[i])));
+  }
+  EXPECT_LT(worst, 1e-4) << "chroma";
+}
+
 TEST_F(Gamut, MixtureColoursAreInsideAndStayPut) {
   // Random mixtures off the grid the gamut was sampled on: the descriptor's 1-unit lightness
   // steps and 3-degree sectors may clip them by about one CIELAB unit, no more.

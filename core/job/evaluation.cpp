@@ -7,14 +7,14 @@
 #include <chrono>
 
 #include "core/color/color.h"
+#include "core/common/quantile.h"
 #include "core/predict/surface_prediction.h"
 
 namespace unscatter {
 
 SolutionValues direct_solution(const JobState& job, double shell_mm) {
-  std::vector<glm::vec3> original(job.grid.samples.size());
-  for (size_t s = 0; s < original.size(); ++s) original[s] = job.grid.samples[s].target;
-  return initialize_solution(job.correspondences, original, shell_mm + 1.5 * job.grid.voxel_mm);
+  return initialize_solution(job.correspondences, job.grid.targets(),
+                             shell_mm + 1.5 * job.grid.voxel_mm);
 }
 
 SolutionEvaluation evaluate_solution(JobState& job, const PrinterProfile& profile,
@@ -35,10 +35,7 @@ SolutionEvaluation evaluate_solution(JobState& job, const PrinterProfile& profil
   out.predicted = std::move(prediction.mean);
   out.delta_e = delta_e_per_sample(job.mapped_targets, out.predicted);
   for (double d : out.delta_e) out.mean_delta_e += d / double(out.delta_e.size());
-  std::vector<double> sorted = out.delta_e;
-  std::sort(sorted.begin(), sorted.end());
-  if (!sorted.empty())
-    out.p95_delta_e = sorted[std::min(sorted.size() - 1, size_t(0.95 * double(sorted.size())))];
+  out.p95_delta_e = quantile(out.delta_e, 0.95);
   out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
   return out;
 }

@@ -32,6 +32,7 @@ PrintMode parse_mode(const std::string& name) {
 }
 
 PrinterGamut profile_gamut(const PrinterProfile& profile) {
+  if (!profile.gamut.empty()) return PrinterGamut(profile.gamut);
   const ReflectanceCurve curve = profile.reflectance_curve.empty()
                                      ? ReflectanceCurve::eq4()
                                      : ReflectanceCurve::from_table(profile.reflectance_curve);
@@ -123,10 +124,8 @@ JobState prepare_job(Scene scene, const PrinterProfile& profile, const JobSettin
   interrupter.start("initialize");
   // Direct mode prints what the texture says, as printer software does; compensation starts
   // from the targets mapped into the gamut (§5.5).
-  std::vector<glm::vec3> original(job.grid.samples.size());
-  for (size_t s = 0; s < original.size(); ++s) original[s] = job.grid.samples[s].target;
-  job.solution = initialize_solution(job.correspondences,
-                                     compensate ? job.mapped_targets : original, shell_support);
+  job.solution = initialize_solution(
+      job.correspondences, compensate ? job.mapped_targets : job.grid.targets(), shell_support);
   job.refine.values = job.solution;
   if (!compensate) job.halftone.colored_shell_mm = settings.direct_shell_mm;
   job.done |= kStepInitialized;

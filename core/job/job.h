@@ -110,7 +110,8 @@ openvdb::Vec3SGrid::Ptr job_solution_volume(const JobState& job);
 void halftone_job(const JobState& job, const PrinterProfile& profile, const SliceSink& sink,
                   Interrupter& interrupter);
 
-/// The gamut of the profile's mixtures (its Monte Carlo curve, else Eq. 4).
+/// The gamut of the profile's mixtures: the one its calibration stored, else computed from its
+/// mixtures and curve (Monte Carlo, else Eq. 4).
 PrinterGamut profile_gamut(const PrinterProfile& profile);
 
 }  // namespace unscatter

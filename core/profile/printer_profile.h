@@ -43,6 +43,17 @@ struct CmykwTable {
   Cmykw lookup(const glm::dvec3& linear_rgb) const;
 };
 
+/// A printer gamut as calibration stores it: a segment-maxima boundary in CIE LCh, the largest
+/// chroma any mixture reaches per hue sector and whole lightness step (-1 where none reaches
+/// that lightness), row-major by sector (core/gamut/printer_gamut.h).
+struct GamutBoundary {
+  int hue_sectors = 0;
+  int lightness_steps = 0;
+  std::vector<float> max_chroma;  ///< hue_sectors x lightness_steps
+  double min_lightness = 0.0, max_lightness = 0.0;
+  bool empty() const { return max_chroma.empty(); }
+};
+
 /// Everything unscatter knows about one printer.
 struct PrinterProfile {
   std::string id;    ///< e.g. "j750"
@@ -63,6 +74,9 @@ struct PrinterProfile {
   /// The (albedo, R) table of the Monte Carlo curve R_mc the mapping was built with
   /// (calibration.reflectance_curve); empty for Eq. 4 profiles.
   std::vector<std::pair<double, double>> reflectance_curve;
+  /// The gamut calibration computed from the mixtures (calibration.gamut); empty for profiles
+  /// calibrated before it was stored, whose gamut is computed when a job needs it.
+  GamutBoundary gamut;
 
   double pitch_x_mm() const { return 25.4 / dpi_x; }
   double pitch_y_mm() const { return 25.4 / dpi_y; }

@@ -12,6 +12,7 @@
 
 #include "core/color/color.h"
 #include "core/common/error.h"
+#include "core/common/quantile.h"
 #include "core/predict/material_grid.h"
 #include "core/predict/surface_prediction.h"
 
@@ -107,12 +108,6 @@ struct ResidualFilter {
   }
 };
 
-double quantile_of(std::vector<double> values, double q) {
-  if (values.empty()) return 0.0;
-  std::sort(values.begin(), values.end());
-  return values[std::min(values.size() - 1, size_t(q * double(values.size())))];
-}
-
 }  // namespace
 
 std::uint64_t iteration_spp(const RefineLoopSettings& settings, int iteration) {
@@ -171,7 +166,7 @@ void run_refine_loop(const SolutionGrid& grid, const Correspondences& correspond
     record.predict_seconds = prediction.seconds;
     const std::vector<double> delta_e = delta_e_per_sample(targets, prediction.mean);
     for (double d : delta_e) record.mean_delta_e += d / double(delta_e.size());
-    record.p95_delta_e = quantile_of(delta_e, 0.95);
+    record.p95_delta_e = quantile(delta_e, 0.95);
 
     if (state.best_iteration < 0 || record.mean_delta_e < state.best_mean_delta_e) {
       state.best = state.values;

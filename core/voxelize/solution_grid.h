@@ -34,6 +34,8 @@ struct SolutionGrid {
   VoxelClass classify(const openvdb::Coord& voxel) const;
   /// Index-space bounding box of the active band.
   openvdb::CoordBBox band_bounds() const;
+  /// The original (texture) target of every sample, in sample order.
+  std::vector<glm::vec3> targets() const;
 };
 
 /// Class of a signed distance for voxel size h: |d| <= h/2 is surface.

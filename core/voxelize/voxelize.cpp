@@ -31,6 +31,12 @@ VoxelClass SolutionGrid::classify(const openvdb::Coord& voxel) const {
   return classify_distance(sdf->tree().getValue(voxel), voxel_mm);
 }
 
+std::vector<glm::vec3> SolutionGrid::targets() const {
+  std::vector<glm::vec3> out(samples.size());
+  for (size_t s = 0; s < samples.size(); ++s) out[s] = samples[s].target;
+  return out;
+}
+
 openvdb::CoordBBox SolutionGrid::band_bounds() const {
   return sdf->evalActiveVoxelBoundingBox();
 }
