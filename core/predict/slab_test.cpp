@@ -40,6 +40,28 @@ std::uint64_t spp_for(std::initializer_list<double> expected_values,
   return std::max<std::uint64_t>(4096, (std::uint64_t(spp) + 511) / 512 * 512);
 }
 
+// Reflectances far below 0.1 (albedo 0.3: R about 0.008) need a relative bound: the absolute
+// 0.003 would pass a walk that is off by a third. Such a value is asked to 2 % of itself (floor
+// 2e-4, for values that are zero or nearly), and its target standard error keeps the same 4.3
+// standard errors of margin as the 0.003 above (which is this rule for values >= 0.15).
+double tolerance_floor(double expected) {
+  return std::min(0.003, std::max(0.02 * expected, 2e-4));
+}
+double target_stderr_for(double expected) {
+  return std::min(kTargetStderr, tolerance_floor(expected) / 4.3);
+}
+// Paths per channel that give every value its target standard error (by the variance bound
+// above), in whole blocks of 512.
+std::uint64_t spp_for_relative(std::initializer_list<double> expected_values) {
+  double spp = 4096.0;
+  for (double r : expected_values) {
+    const double variance = std::max(0.96 * r - r * r, 1e-6);
+    const double se = target_stderr_for(r);
+    spp = std::max(spp, std::ceil(variance / (se * se)));
+  }
+  return (std::uint64_t(spp) + 511) / 512 * 512;
+}
+
 std::vector<std::vector<std::string>> read_tsv(const std::filesystem::path& path) {
   std::ifstream in(path);
   EXPECT_TRUE(in) << "cannot read " << path;
@@ -74,7 +96,10 @@ void check_adding_doubling_rows(double albedo) {
     SlabSpec spec = homogeneous_slab({a}, {6.0}, b / 6.0, {g});
     spec.index_of_refraction = n;
     SlabOptions options;
-    options.spp = spp_for({r_uniform, r_diffuse, ut1});
+    options.spp = spp_for_relative({r_uniform, r_diffuse, ut1});
+    // Each row its own paths: the deep rows of an absorbing albedo would otherwise replay the
+    // same walks, which never reach their bottoms, and agree with each other by construction.
+    options.seed = std::uint64_t(checked + 1) * 1000 + std::uint64_t(albedo * 1e5);
     const SlabResult r = predict_slab(spec, options);
     const double se_all = r.reflectance_all_stderr[0], se_top = r.reflectance_top_stderr[0],
                  se_t = r.transmittance_stderr[0];
@@ -84,12 +109,16 @@ void check_adding_doubling_rows(double albedo) {
         a, b, r.reflectance_all[0], r_uniform, se_all, r.reflectance_top[0], r_diffuse, se_top,
         r.transmittance[0], ut1, se_t, static_cast<unsigned long long>(r.spp), r.seconds);
     SCOPED_TRACE("albedo " + row[0] + ", optical thickness " + row[1]);
-    EXPECT_LE(se_all, kRequiredStderr);
-    EXPECT_LE(se_top, kRequiredStderr);
-    EXPECT_NEAR(r.reflectance_all[0], r_uniform, std::max(3.0 * se_all, 0.003));
-    EXPECT_NEAR(r.reflectance_top[0], r_diffuse, std::max(3.0 * se_top, 0.003));
+    // The variance bound makes the achieved standard error at most the target (up to its own
+    // estimation noise).
+    EXPECT_LE(se_all, std::min(kRequiredStderr, 1.2 * target_stderr_for(r_uniform)));
+    EXPECT_LE(se_top, std::min(kRequiredStderr, 1.2 * target_stderr_for(r_diffuse)));
+    EXPECT_NEAR(r.reflectance_all[0], r_uniform,
+                std::max(3.0 * se_all, tolerance_floor(r_uniform)));
+    EXPECT_NEAR(r.reflectance_top[0], r_diffuse,
+                std::max(3.0 * se_top, tolerance_floor(r_diffuse)));
     // Not an acceptance item, but reciprocity makes it the table's UT1: same tolerance.
-    EXPECT_NEAR(r.transmittance[0], ut1, std::max(3.0 * se_t, 0.003));
+    EXPECT_NEAR(r.transmittance[0], ut1, std::max(3.0 * se_t, tolerance_floor(ut1)));
     EXPECT_EQ(r.counters.truncated, 0u);
     ++checked;
   }

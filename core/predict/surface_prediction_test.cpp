@@ -6,6 +6,11 @@
 #include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <vector>
 
 #include "core/job/job.h"
 #include "formats/mesh_io.h"
@@ -40,8 +45,9 @@ SurfacePrediction predict(const JobState& job, const PrinterProfile& profile, st
 // every path must leave again, each with exactly the weight it entered with, 0.96 (the
 // Fresnel transmittance at normal incidence), whatever the geometry. A path lost to a boundary
 // or sensor mistake on the Duck's curved surfaces makes a sample's mean fall below 0.96 by at
-// least 0.96 / spp, far more than the 1e-9 of rounding allowed here; with standard errors of
-// zero, "within 3 standard errors" is this rounding bound.
+// least 0.96 / spp, far more than the 1e-9 of rounding allowed here. Every path must also be
+// counted as leaving: none ended inside (roulette cannot play at weight 0.96 and albedo 1) and
+// none was stopped at the collision cap.
 TEST(SurfacePrediction, NonAbsorbingDuckReturnsTheFresnelTransmittanceAtEverySample) {
   UNSCATTER_SHARED_DATA(data);
   PrinterProfile profile = j750();
@@ -61,11 +67,130 @@ TEST(SurfacePrediction, NonAbsorbingDuckReturnsTheFresnelTransmittanceAtEverySam
   ASSERT_EQ(prediction.mean.size(), job.grid.samples.size());
   EXPECT_GT(prediction.mean.size(), 1000u);
   EXPECT_EQ(prediction.counters.truncated, 0u);
+  EXPECT_EQ(prediction.counters.terminated, 0u);
+  EXPECT_EQ(prediction.counters.paths, prediction.mean.size() * 3 * 2);
+  EXPECT_EQ(prediction.counters.exits, prediction.counters.paths);
   for (size_t s = 0; s < prediction.mean.size(); ++s)
     for (int c = 0; c < 3; ++c)
-      ASSERT_NEAR(prediction.mean[s][c], 0.96,
-                  std::max(3.0 * prediction.stderr_of_mean[s][c], 1e-9))
-          << "sample " << s << " channel " << c;
+      ASSERT_NEAR(prediction.mean[s][c], 0.96, 1e-9) << "sample " << s << " channel " << c;
+}
+
+// Absolute checks of the whole-print predictor: the top-centre samples of a wide flat box of
+// one material must see what a laterally infinite slab of that material shows under light from
+// all around, the adding-doubling table's R_uniform (DESIGN section 4). Each channel gets its
+// own extinction, so one box checks three optical thicknesses. The box's material thickness is
+// what the printer voxels make of it (whole 0.027 mm layers), and each channel's optical
+// thickness is set from that, so the table's row is the print's geometry exactly. The box is
+// 20 mm wide: the samples within 1.5 mm of the centre lie 8.5 mm from its sides, several
+// diffusion lengths. The coat's absorption (0.001/mm) is set to 0: it is the one thing the
+// slab lacks, and at albedo 0.999 a path crosses the coat often enough (every total internal
+// reflection at its outer face is two crossings) to lose 0.001-0.002 of R there, 10 standard
+// errors of this test.
+struct AddingDoublingRow {
+  double albedo, optical_thickness, r_uniform;
+};
+
+std::vector<AddingDoublingRow> adding_doubling_rows(const std::filesystem::path& file) {
+  std::ifstream in(file);
+  EXPECT_TRUE(in) << file;
+  std::vector<AddingDoublingRow> rows;
+  std::string line;
+  while (std::getline(in, line)) {
+    if (line.empty() || line[0] == '#') continue;
+    std::istringstream fields(line);
+    double a, b, g, n, ur1, ut1, r_diffuse, r_uniform;
+    if (fields >> a >> b >> g >> n >> ur1 >> ut1 >> r_diffuse >> r_uniform)
+      rows.push_back({a, b, r_uniform});
+  }
+  return rows;
+}
+
+void check_box_against_adding_doubling(double albedo, double thickness_mm,
+                                       const glm::dvec3& optical_thickness, std::uint64_t spp) {
+  UNSCATTER_SHARED_DATA(data);
+  const auto rows = adding_doubling_rows(data / "reference/slab_reflectance_adding_doubling.tsv");
+  PrinterProfile profile = j750();
+  Diagnostics diagnostics;
+  const JobState job = prepare_job(testing::make_box({20.0, thickness_mm, 20.0}), profile,
+                                   testing::direct_settings(), null_interrupter(), diagnostics);
+  // The samples of the top face's centre.
+  glm::dvec3 lo(1e9), hi(-1e9);
+  for (const SurfaceSample& s : job.grid.samples) {
+    lo = glm::min(lo, glm::dvec3(s.position));
+    hi = glm::max(hi, glm::dvec3(s.position));
+  }
+  const glm::dvec3 centre = 0.5 * (lo + hi);
+  SolutionGrid top = job.grid;
+  top.samples.clear();
+  for (const SurfaceSample& s : job.grid.samples)
+    if (s.normal.z > 0.99f && std::abs(s.position.x - centre.x) < 1.5 &&
+        std::abs(s.position.y - centre.y) < 1.5)
+      top.samples.push_back(s);
+  ASSERT_GT(top.samples.size(), 500u);
+
+  // The white material's thickness in printer voxels, under the centre.
+  const int white = profile.material_index(MaterialRole::White);
+  const MaterialGrid first = testing::job_material_grid(job, profile);
+  const PrinterGrid& printer = first.printer();
+  const int i = int(centre.x / printer.pitch_x_mm), j = int(centre.y / printer.pitch_y_mm);
+  int layers = 0;
+  for (int k = 0; k < printer.nz; ++k) {
+    const uint8_t label = first.label(i, j, k);
+    ASSERT_TRUE(label == white || label == profile.material_index(MaterialRole::Clear) ||
+                label == kEmptyVoxel)
+        << "a white box prints other materials: label " << int(label) << " at layer " << k;
+    layers += label == white;
+  }
+  const double material_mm = layers * printer.layer_mm;
+  ASSERT_NEAR(material_mm, thickness_mm, printer.layer_mm);
+
+  for (Material& m : profile.materials) {
+    if (m.role == MaterialRole::Clear) {
+      m.sigma_t = glm::dvec3(0.0);
+    } else {
+      m.albedo = glm::dvec3(albedo);
+      m.sigma_t = optical_thickness / material_mm;
+    }
+  }
+  const MaterialGrid medium = testing::job_material_grid(job, profile);
+  const Boundary boundary(job.grid, profile.clear_coat_mm);
+  SurfacePredictionOptions options;
+  options.spp = spp;
+  options.seed = 11;
+  const SurfacePrediction p = predict_surface_samples(top, medium, boundary, profile, options);
+  const double n = double(top.samples.size());
+  for (int c = 0; c < 3; ++c) {
+    double mean = 0.0, variance = 0.0;
+    for (size_t s = 0; s < p.mean.size(); ++s) {
+      mean += p.mean[s][c] / n;
+      variance += p.stderr_of_mean[s][c] * p.stderr_of_mean[s][c] / (n * n);
+    }
+    const double se = std::sqrt(variance);
+    double expected = -1.0;
+    for (const AddingDoublingRow& row : rows)
+      if (row.albedo == albedo && row.optical_thickness == optical_thickness[c])
+        expected = row.r_uniform;
+    ASSERT_GE(expected, 0.0) << "no table row for albedo " << albedo << ", b "
+                             << optical_thickness[c];
+    std::printf("[ info ] albedo %g, %.3f mm, b %g: %.5f (table %.5f, se %.5f, %zu samples)\n",
+                albedo, material_mm, optical_thickness[c], mean, expected, se, p.mean.size());
+    EXPECT_LT(se, 0.0012) << "channel " << c;
+    EXPECT_NEAR(mean, expected, 3.0 * se) << "channel " << c << ", b " << optical_thickness[c];
+  }
+  EXPECT_EQ(p.counters.truncated, 0u);
+}
+
+TEST(SurfacePrediction, OneMillimetreWallMatchesAddingDoubling) {
+  check_box_against_adding_doubling(0.99, 1.0, {3.0, 10.0, 60.0}, 128);
+}
+
+// The printers' white regime (albedo near 1): long walks, big steps in the wall's core.
+TEST(SurfacePrediction, OneMillimetreWhiteWallMatchesAddingDoubling) {
+  check_box_against_adding_doubling(0.999, 1.0, {3.0, 10.0, 60.0}, 128);
+}
+
+TEST(SurfacePrediction, ThickBoxMatchesAddingDoubling) {
+  check_box_against_adding_doubling(0.99, 5.0, {60.0, 1000.0, 1000.0}, 160);
 }
 
 class SpherePrediction : public ::testing::Test {
@@ -125,10 +250,13 @@ TEST_F(SpherePrediction, ErrorFallsAsOneOverSqrtSpp) {
 }
 
 // Big steps (shell tracing through the white core) must not change the prediction: the mean
-// over all samples per channel with and without them agrees within 3 combined standard errors
-// (independent paths per sample, so the standard error of the all-sample mean is the root sum
-// of the per-sample ones over the sample count). A sphere big enough for a white core of a few
-// millimetres, where the steps happen.
+// over all samples per channel with and without them agrees within 3 combined standard errors,
+// at enough paths that 3 standard errors is below 0.002. The noise is measured, not taken from
+// the per-sample estimate (biased low at few heavy-tailed paths): two runs per walk with other
+// seeds, whose difference at sample s, d_s, gives d_s^2 / 2 as an unbiased estimate of one
+// run's variance there; the two runs' mean over n samples then has variance
+// sum_s d_s^2 / (4 n^2). A sphere big enough for a white core of a few millimetres, where the
+// steps happen.
 TEST(SurfacePrediction, BigStepsAgreeWithThePlainWalk) {
   const PrinterProfile profile = j750();
   Scene sphere = testing::make_icosphere(3.0, {0, 0, 0}, 4);
@@ -136,23 +264,36 @@ TEST(SurfacePrediction, BigStepsAgreeWithThePlainWalk) {
   Diagnostics diagnostics;
   const JobState job = prepare_job(std::move(sphere), profile, testing::direct_settings(),
                                    null_interrupter(), diagnostics);
-  const SurfacePrediction big = predict(job, profile, 8, 3, true);
-  const SurfacePrediction plain = predict(job, profile, 8, 4, false);
+  constexpr std::uint64_t kSpp = 32;
+  struct WalkMean {
+    glm::dvec3 mean{0.0}, stderr_of_mean{0.0};
+    TransportCounters counters;
+  };
+  auto run = [&](bool big_steps, std::uint64_t seed_a, std::uint64_t seed_b) {
+    const SurfacePrediction a = predict(job, profile, kSpp, seed_a, big_steps);
+    const SurfacePrediction b = predict(job, profile, kSpp, seed_b, big_steps);
+    const double n = double(a.mean.size());
+    WalkMean out;
+    glm::dvec3 spread(0.0);
+    for (size_t s = 0; s < a.mean.size(); ++s) {
+      out.mean += (a.mean[s] + b.mean[s]) / (2.0 * n);
+      const glm::dvec3 d = a.mean[s] - b.mean[s];
+      spread += d * d;
+    }
+    out.stderr_of_mean = glm::sqrt(spread / (4.0 * n * n));
+    out.counters = a.counters;
+    out.counters += b.counters;
+    return out;
+  };
+  const WalkMean big = run(true, 3, 5), plain = run(false, 4, 6);
   EXPECT_GT(big.counters.shell_steps, 0u);
   EXPECT_EQ(plain.counters.shell_steps, 0u);
-  const double n = double(big.mean.size());
-  glm::dvec3 mean_big(0.0), mean_plain(0.0), var_big(0.0), var_plain(0.0);
-  for (size_t s = 0; s < big.mean.size(); ++s) {
-    mean_big += big.mean[s] / n;
-    mean_plain += plain.mean[s] / n;
-    var_big += big.stderr_of_mean[s] * big.stderr_of_mean[s] / (n * n);
-    var_plain += plain.stderr_of_mean[s] * plain.stderr_of_mean[s] / (n * n);
-  }
   for (int c = 0; c < 3; ++c) {
-    const double combined = std::sqrt(var_big[c] + var_plain[c]);
+    const double combined = std::hypot(big.stderr_of_mean[c], plain.stderr_of_mean[c]);
     std::printf("[ info ] channel %d: %.5f with big steps, %.5f without (combined se %.5f)\n", c,
-                mean_big[c], mean_plain[c], combined);
-    EXPECT_NEAR(mean_big[c], mean_plain[c], 3.0 * combined) << "channel " << c;
+                big.mean[c], plain.mean[c], combined);
+    EXPECT_LT(3.0 * combined, 0.002) << "channel " << c << ": too few paths to tell";
+    EXPECT_NEAR(big.mean[c], plain.mean[c], 3.0 * combined) << "channel " << c;
   }
   std::printf("[ info ] collisions %.3g with big steps (%llu steps), %.3g without\n",
               double(big.counters.collisions()), (unsigned long long)big.counters.shell_steps,
