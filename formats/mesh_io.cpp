@@ -116,7 +116,8 @@ Scene load_mesh(const std::filesystem::path& path, Diagnostics& diagnostics) {
   const std::string ext = lower_extension(path);
   if (ext == ".gltf" || ext == ".glb") return load_gltf(path, diagnostics);
   if (ext == ".obj") return load_obj(path, diagnostics);
-  fail(path, "unsupported model format '" + ext + "' (expected .gltf, .glb or .obj)");
+  if (ext == ".ply") return load_ply(path, diagnostics);
+  fail(path, "unsupported model format '" + ext + "' (expected .gltf, .glb, .obj or .ply)");
 }
 
 Texture load_texture_image(const std::filesystem::path& path) {

@@ -1,5 +1,5 @@
 #pragma once
-// Reading textured meshes: glTF 2.0 (.gltf/.glb) and OBJ + MTL.
+// Reading textured meshes: glTF 2.0 (.gltf/.glb), OBJ + MTL and PLY.
 #include <filesystem>
 
 #include "core/common/interrupter.h"
@@ -7,7 +7,7 @@
 
 namespace unscatter {
 
-/// Loads a model by extension (.gltf, .glb, .obj). Positions stay in model units
+/// Loads a model by extension (.gltf, .glb, .obj, .ply). Positions stay in model units
 /// (glTF node transforms applied; Scene::native_unit_mm set for glTF), UVs in glTF convention,
 /// textures decoded to linear RGB. Throws InputError naming the file and the problem for an
 /// unreadable, truncated or empty file or one without triangles; warns through `diagnostics`
@@ -18,6 +18,12 @@ Scene load_mesh(const std::filesystem::path& path, Diagnostics& diagnostics);
 Scene load_gltf(const std::filesystem::path& path, Diagnostics& diagnostics);
 /// Wavefront OBJ with its MTL.
 Scene load_obj(const std::filesystem::path& path, Diagnostics& diagnostics);
+/// PLY, ASCII or binary: positions, optional normals, sRGB vertex colours (8-bit, 16-bit or
+/// float), texture coordinates per vertex (s/t, u/v) or per face corner (MeshLab's `texcoord`
+/// list) with the image of `comment TextureFile NAME`; polygons become triangle fans. Units are
+/// the file's (no unit is stored: millimetres unless --units). Counts are checked against the
+/// bytes present before anything is allocated.
+Scene load_ply(const std::filesystem::path& path, Diagnostics& diagnostics);
 
 /// Decodes an 8-bit or 16-bit image file (PNG, JPEG, ...) into a linear-RGB texture, treating
 /// the stored values as sRGB. Throws InputError naming the file when it cannot be read.

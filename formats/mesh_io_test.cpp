@@ -732,19 +732,7 @@ TEST(MeshIoBroken, CorruptedGlbNeverCrashes) {
   const fs::path file = dir.path / "Duck.glb";
   std::mt19937 rng(12345);
   auto try_load = [&](const std::string& bytes, const std::string& what) {
-    write_file(file, bytes);
-    Diagnostics diagnostics;
-    try {
-      const Scene s = load_mesh(file, diagnostics);
-      for (const glm::uvec3& t : s.triangles)
-        ASSERT_TRUE(t.x < s.positions.size() && t.y < s.positions.size() &&
-                    t.z < s.positions.size())
-            << what;
-    } catch (const InputError& e) {
-      EXPECT_EQ(std::string(e.what()).find('\n'), std::string::npos) << what;
-    } catch (const std::exception& e) {
-      ADD_FAILURE() << what << ": " << e.what();
-    }
+    testing::expect_loads_or_input_error(file, bytes, what);
   };
   for (size_t length = 0; length < duck.size(); length += 1 + duck.size() / 97)
     try_load(duck.substr(0, length), "prefix " + std::to_string(length));

@@ -10,6 +10,8 @@
 #include <random>
 #include <sstream>
 
+#include "core/common/error.h"
+#include "formats/mesh_io.h"
 #include "formats/profile_json.h"
 
 namespace unscatter::testing {
@@ -89,6 +91,22 @@ JobSettings direct_settings() {
   JobSettings settings;
   settings.mode = PrintMode::Direct;
   return settings;
+}
+
+void expect_loads_or_input_error(const std::filesystem::path& file, const std::string& bytes,
+                                 const std::string& what) {
+  write_file(file, bytes);
+  Diagnostics diagnostics;
+  try {
+    const Scene s = load_mesh(file, diagnostics);
+    for (const glm::uvec3& t : s.triangles)
+      ASSERT_TRUE(t.x < s.positions.size() && t.y < s.positions.size() && t.z < s.positions.size())
+          << what;
+  } catch (const InputError& e) {
+    EXPECT_EQ(std::string(e.what()).find('\n'), std::string::npos) << what;
+  } catch (const std::exception& e) {
+    ADD_FAILURE() << what << ": " << e.what();
+  }
 }
 
 MaterialGrid job_material_grid(const JobState& job, const PrinterProfile& profile) {

@@ -37,6 +37,12 @@ std::string read_file(const std::filesystem::path& path);
 /// Writes `text` to `path`, creating its folder; a failure to write fails the test.
 void write_file(const std::filesystem::path& path, const std::string& text);
 
+/// Writes `bytes` to `file` and loads it as a model: it must load with every triangle index in
+/// range, or end in a one-line InputError; any other exception fails the test (`what` names
+/// the case). For readers fed broken files.
+void expect_loads_or_input_error(const std::filesystem::path& file, const std::string& bytes,
+                                 const std::string& what);
+
 /// A shipped profile (e.g. "j750") as `print --profile` finds it, ready to print.
 PrinterProfile shipped_profile(const std::string& name);
 
