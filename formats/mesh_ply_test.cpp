@@ -282,6 +282,37 @@ TEST(MeshIoPly, BadFilesNameFileElementAndProblem) {
   }
 }
 
+// Third-party files (assimp's test models, BSD licence, tests/data/ply/LICENSE): a cube of 8
+// shared vertices with quads, `float32`/`uint8`/`int32` type names and blanks after the header
+// words; and Blender's export of a cube with normals and s/t per vertex. Both load as closed
+// boxes and print.
+TEST(MeshIoPly, ThirdPartyCubesLoadAndPrint) {
+  const fs::path folder = testing::source_dir() / "tests/data/ply";
+  Diagnostics diagnostics;
+  const Scene cube = load_mesh(folder / "cube.ply", diagnostics);
+  EXPECT_EQ(cube.positions.size(), 8u);
+  EXPECT_EQ(cube.triangles.size(), 12u);
+  const Scene uv = load_mesh(folder / "cube_uv.ply", diagnostics);
+  EXPECT_EQ(uv.positions.size(), 24u);
+  EXPECT_EQ(uv.triangles.size(), 12u);
+  ASSERT_EQ(uv.uvs.size(), 24u);
+  EXPECT_EQ(uv.uvs[1], glm::vec2(1.0f, 1.0f));  // s 1, t 0: glTF v = 1
+  EXPECT_EQ(uv.normals[0], glm::vec3(0, 0, -1));
+  EXPECT_TRUE(uv.textures.empty());  // no TextureFile
+  EXPECT_TRUE(diagnostics.warnings().empty()) << diagnostics.warnings().front();
+  TempDir dir;
+  for (const char* name : {"cube.ply", "cube_uv.ply"}) {
+    std::string log;
+    EXPECT_EQ(testing::run_unscatter("print '" + (folder / name).string() + "' --out '" +
+                                         (dir.path / name).string() +
+                                         "' --mode direct --size-mm 4 --quiet",
+                                     &log),
+              0)
+        << name << ": " << log;
+    EXPECT_TRUE(fs::exists(dir.path / name / "slices")) << name;
+  }
+}
+
 // Every prefix and many single-byte corruptions of a valid binary PLY load or end in an
 // InputError: never a crash, a hang or another exception.
 TEST(MeshIoPly, CorruptedFilesNeverCrash) {
