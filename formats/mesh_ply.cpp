@@ -361,10 +361,13 @@ Scene load_ply(const std::filesystem::path& path, Diagnostics& diagnostics) {
       if (texcoords >= 0 && !e.properties[size_t(texcoords)].is_list) texcoords = -1;
     }
 
+    // Reused for every entry: a face list would otherwise allocate twice per face.
+    std::vector<std::uint32_t> polygon;
+    std::vector<glm::vec2> polygon_uvs;
     for (std::uint64_t i = 0; i < e.count; ++i) {
       const std::string item = element + " " + std::to_string(i);
-      std::vector<std::uint32_t> polygon;
-      std::vector<glm::vec2> polygon_uvs;
+      polygon.clear();
+      polygon_uvs.clear();
       values.assign(e.properties.size(), 0.0);
       for (size_t p = 0; p < e.properties.size(); ++p) {
         const Property& prop = e.properties[p];
