@@ -6,7 +6,7 @@ unscatter_target(unscatter_formats)
 target_include_directories(unscatter_formats SYSTEM PRIVATE /usr/include/stb)
 target_link_libraries(unscatter_formats
   PUBLIC unscatter_core nlohmann_json::nlohmann_json
-  PRIVATE OpenImageIO::OpenImageIO PNG::PNG tinyobjloader::tinyobjloader PkgConfig::STB PkgConfig::ZIP)
+  PRIVATE OpenImageIO::OpenImageIO PNG::PNG tinyobjloader::tinyobjloader PkgConfig::STB PkgConfig::ZIP PkgConfig::LIB3MF)
 set_target_properties(unscatter_formats PROPERTIES POSITION_INDEPENDENT_CODE ON)
 target_compile_definitions(unscatter_formats PRIVATE
   UNSCATTER_SOURCE_PROFILE_DIR="${PROJECT_SOURCE_DIR}/driver/profiles")

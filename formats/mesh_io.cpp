@@ -2,6 +2,7 @@
 // OpenImageIO, and the helpers the glTF and OBJ readers share.
 #include "formats/mesh_io.h"
 
+#include <OpenImageIO/filesystem.h>
 #include <OpenImageIO/imageio.h>
 
 #include <algorithm>
@@ -117,33 +118,34 @@ Scene load_mesh(const std::filesystem::path& path, Diagnostics& diagnostics) {
   if (ext == ".gltf" || ext == ".glb") return load_gltf(path, diagnostics);
   if (ext == ".obj") return load_obj(path, diagnostics);
   if (ext == ".ply") return load_ply(path, diagnostics);
-  fail(path, "unsupported model format '" + ext + "' (expected .gltf, .glb, .obj or .ply)");
+  if (ext == ".3mf") return load_3mf(path, diagnostics);
+  fail(path, "unsupported model format '" + ext + "' (expected .gltf, .glb, .obj, .ply or .3mf)");
 }
 
-Texture load_texture_image(const std::filesystem::path& path) {
-  check_input_file(path);
-  // PNG alpha is premultiplied by OpenImageIO unless asked not to; the texture's colour must
-  // not darken where the image happens to be transparent, since alpha is ignored.
-  OIIO::ImageSpec config;
-  config.attribute("oiio:UnassociatedAlpha", 1);
-  auto input = OIIO::ImageInput::open(path.string(), &config);
-  if (!input) fail(path, "cannot decode image: " + library_message(OIIO::geterror()));
-  const OIIO::ImageSpec spec = input->spec();
+namespace {
+
+// Decodes the image `input` has open into a linear-RGB texture; `label` names it in messages
+// and becomes Texture::source.
+Texture read_texture(OIIO::ImageInput& input, const std::string& label) {
+  auto fail_image = [&](const std::string& problem) -> void {
+    throw InputError(label + ": " + one_line(problem));
+  };
+  const OIIO::ImageSpec spec = input.spec();
   const int64_t pixels = int64_t(spec.width) * int64_t(spec.height);
-  if (spec.width <= 0 || spec.height <= 0 || spec.nchannels <= 0) fail(path, "image has no pixels");
+  if (spec.width <= 0 || spec.height <= 0 || spec.nchannels <= 0) fail_image("image has no pixels");
   // 2^28 texels of vec3 is 3 GiB: anything larger is a corrupt header, not a texture.
   if (pixels > (int64_t(1) << 28))
-    fail(path, "image too large (" + std::to_string(spec.width) + "x" +
-                   std::to_string(spec.height) + ")");
+    fail_image("image too large (" + std::to_string(spec.width) + "x" +
+               std::to_string(spec.height) + ")");
   // Grey (+ alpha) images are read as one channel and spread to RGB; alpha is dropped.
   const int channels = spec.nchannels >= 3 ? 3 : 1;
   std::vector<float> values(size_t(pixels) * size_t(channels));
-  if (!input->read_image(0, 0, 0, channels, OIIO::TypeDesc::FLOAT, values.data()))
-    fail(path, "cannot decode image: " + library_message(input->geterror()));
-  input->close();
+  if (!input.read_image(0, 0, 0, channels, OIIO::TypeDesc::FLOAT, values.data()))
+    fail_image("cannot decode image: " + library_message(input.geterror()));
+  input.close();
 
   Texture texture;
-  texture.source = file_label(path);
+  texture.source = label;
   texture.width = spec.width;
   texture.height = spec.height;
   texture.texels.resize(size_t(pixels));
@@ -167,6 +169,37 @@ Texture load_texture_image(const std::filesystem::path& path) {
     }
   }
   return texture;
+}
+
+// PNG alpha is premultiplied by OpenImageIO unless asked not to; the texture's colour must
+// not darken where the image happens to be transparent, since alpha is ignored.
+OIIO::ImageSpec unassociated_alpha() {
+  OIIO::ImageSpec config;
+  config.attribute("oiio:UnassociatedAlpha", 1);
+  return config;
+}
+
+}  // namespace
+
+Texture load_texture_image(const std::filesystem::path& path) {
+  check_input_file(path);
+  const OIIO::ImageSpec config = unassociated_alpha();
+  auto input = OIIO::ImageInput::open(path.string(), &config);
+  if (!input) fail(path, "cannot decode image: " + library_message(OIIO::geterror()));
+  return read_texture(*input, file_label(path));
+}
+
+Texture decode_texture_image(const std::string& bytes, const std::string& name) {
+  if (bytes.empty()) throw InputError(name + ": empty image");
+  OIIO::Filesystem::IOMemReader proxy(bytes.data(), bytes.size());
+  OIIO::ImageSpec config = unassociated_alpha();
+  // OpenImageIO 2.4's PNG reader ignores open()'s proxy argument but takes this attribute.
+  void* proxy_pointer = &proxy;
+  config.attribute("oiio:ioproxy", OIIO::TypeDesc::PTR, &proxy_pointer);
+  auto input = OIIO::ImageInput::open(name, &config);
+  if (!input)
+    throw InputError(name + ": cannot decode image: " + library_message(OIIO::geterror()));
+  return read_texture(*input, name);
 }
 
 }  // namespace unscatter

@@ -1,13 +1,14 @@
 #pragma once
-// Reading textured meshes: glTF 2.0 (.gltf/.glb), OBJ + MTL and PLY.
+// Reading textured meshes: glTF 2.0 (.gltf/.glb), OBJ + MTL, PLY and 3MF.
 #include <filesystem>
+#include <string>
 
 #include "core/common/interrupter.h"
 #include "core/scene/scene.h"
 
 namespace unscatter {
 
-/// Loads a model by extension (.gltf, .glb, .obj, .ply). Positions stay in model units
+/// Loads a model by extension (.gltf, .glb, .obj, .ply, .3mf). Positions stay in model units
 /// (glTF node transforms applied; Scene::native_unit_mm set for glTF), UVs in glTF convention,
 /// textures decoded to linear RGB. Throws InputError naming the file and the problem for an
 /// unreadable, truncated or empty file or one without triangles; warns through `diagnostics`
@@ -24,9 +25,19 @@ Scene load_obj(const std::filesystem::path& path, Diagnostics& diagnostics);
 /// the file's (no unit is stored: millimetres unless --units). Counts are checked against the
 /// bytes present before anything is allocated.
 Scene load_ply(const std::filesystem::path& path, Diagnostics& diagnostics);
+/// 3MF (core specification and the Materials and Properties extension) through lib3mf: every
+/// build item's object with its transform, components resolved, texture coordinates with the
+/// package's PNG/JPEG textures, colour groups and base materials' display colours (sRGB, as
+/// vertex colours). The model's unit sets Scene::native_unit_mm. The package's uncompressed
+/// size is checked before lib3mf parses it.
+Scene load_3mf(const std::filesystem::path& path, Diagnostics& diagnostics);
 
 /// Decodes an 8-bit or 16-bit image file (PNG, JPEG, ...) into a linear-RGB texture, treating
 /// the stored values as sRGB. Throws InputError naming the file when it cannot be read.
 Texture load_texture_image(const std::filesystem::path& path);
+
+/// The same for an image held in memory (a texture inside a 3MF package). `name` chooses the
+/// decoder by its extension (".png", ".jpg") and names the image in messages.
+Texture decode_texture_image(const std::string& bytes, const std::string& name);
 
 }  // namespace unscatter

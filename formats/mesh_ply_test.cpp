@@ -158,23 +158,8 @@ TEST(MeshIoPly, PrintsTheSameSlicesAsTheObj) {
   write_file(dir.path / "box.obj", box_obj());
   write_file(dir.path / "box.mtl", "newmtl paint\nKd 1 1 1\nmap_Kd tex.png\n");
   write_file(dir.path / "box.ply", box_ply_binary(false));
-  auto slices = [&](const std::string& model) {
-    const fs::path out = dir.path / (model + ".job");
-    std::string log;
-    EXPECT_EQ(testing::run_unscatter("print '" + (dir.path / model).string() + "' --out '" +
-                                         out.string() + "' --mode direct --quiet",
-                                     &log),
-              0)
-        << log;
-    std::vector<fs::path> files;
-    for (const auto& e : fs::directory_iterator(out / "slices")) files.push_back(e.path());
-    std::sort(files.begin(), files.end());
-    std::string all;
-    for (const auto& f : files) all += read_file(f);
-    EXPECT_GT(files.size(), 10u);
-    return all;
-  };
-  EXPECT_EQ(slices("box.obj"), slices("box.ply"));
+  EXPECT_EQ(testing::direct_print_slices(dir.path / "box.obj", dir.path / "obj.job"),
+            testing::direct_print_slices(dir.path / "box.ply", dir.path / "ply.job"));
 }
 
 TEST(MeshIoPly, ColourTypesNormalsAndCornerTextureCoordinates) {
@@ -301,16 +286,8 @@ TEST(MeshIoPly, ThirdPartyCubesLoadAndPrint) {
   EXPECT_TRUE(uv.textures.empty());  // no TextureFile
   EXPECT_TRUE(diagnostics.warnings().empty()) << diagnostics.warnings().front();
   TempDir dir;
-  for (const char* name : {"cube.ply", "cube_uv.ply"}) {
-    std::string log;
-    EXPECT_EQ(testing::run_unscatter("print '" + (folder / name).string() + "' --out '" +
-                                         (dir.path / name).string() +
-                                         "' --mode direct --size-mm 4 --quiet",
-                                     &log),
-              0)
-        << name << ": " << log;
-    EXPECT_TRUE(fs::exists(dir.path / name / "slices")) << name;
-  }
+  for (const char* name : {"cube.ply", "cube_uv.ply"})
+    testing::direct_print_slices(folder / name, dir.path / name, "--size-mm 4");
 }
 
 // Every prefix and many single-byte corruptions of a valid binary PLY load or end in an

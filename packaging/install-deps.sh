@@ -15,6 +15,7 @@ PACKAGES=(
   libtbb-dev
   nlohmann-json3-dev libcli11-dev libtinyobjloader-dev
   libzip-dev                              # the .gcvf output (a zip of PNG slices)
+  lib3mf-dev                              # 3MF models
   help2man dpkg-dev                       # man page from --help; .deb packages
   chromium                                # headless browser: the report page test opens report.html
 )

@@ -59,3 +59,6 @@ endforeach()
 add_test(NAME Package.InstallsAndRuns
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/package_test.sh ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR})
 set_tests_properties(Package.InstallsAndRuns PROPERTIES TIMEOUT 600 RUN_SERIAL TRUE)
+
+# The 3MF reader's test writes its packages with lib3mf.
+target_link_libraries(mesh_3mf_test PRIVATE PkgConfig::LIB3MF)

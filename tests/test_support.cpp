@@ -53,6 +53,25 @@ int run_unscatter(const std::string& args, std::string* output) {
   return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
 }
 
+std::string direct_print_slices(const std::filesystem::path& model,
+                                const std::filesystem::path& out, const std::string& options) {
+  std::string log;
+  EXPECT_EQ(run_unscatter("print '" + model.string() + "' --out '" + out.string() +
+                              "' --mode direct --quiet " + options,
+                          &log),
+            0)
+      << model.filename().string() << ": " << log;
+  std::vector<std::filesystem::path> files;
+  std::error_code ec;
+  for (const auto& e : std::filesystem::directory_iterator(out / "slices", ec))
+    files.push_back(e.path());
+  std::sort(files.begin(), files.end());
+  EXPECT_GT(files.size(), 10u) << model.filename().string();
+  std::string all;
+  for (const auto& f : files) all += read_file(f);
+  return all;
+}
+
 std::string read_file(const std::filesystem::path& path) {
   std::ifstream in(path, std::ios::binary);
   std::ostringstream text;

@@ -32,6 +32,12 @@ struct TempDir {
 /// its combined stdout+stderr in `output`.
 int run_unscatter(const std::string& args, std::string* output = nullptr);
 
+/// Prints `model` in direct mode into `out` (`print MODEL --out OUT --mode direct --quiet
+/// OPTIONS`); expects success and more than 10 slices and returns their bytes in slice order.
+/// For readers that must print what another format of the same model prints.
+std::string direct_print_slices(const std::filesystem::path& model,
+                                const std::filesystem::path& out, const std::string& options = "");
+
 /// The whole file (empty when it cannot be read).
 std::string read_file(const std::filesystem::path& path);
 /// Writes `text` to `path`, creating its folder; a failure to write fails the test.
