@@ -228,12 +228,12 @@ nlohmann::json PrintJob::quality_json() const {
   q["seconds_breakdown"] = {
       {"refine", refine_seconds_},
       {"report_prediction", final.seconds + (direct_evaluation_ ? direct.seconds : 0.0)}};
-  if (!chart_.is_null()) {
+  if (chart_) {
     const UpAxis up = settings_.placement.up;
     const auto c =
-        chart_line_pair_contrast(chart_, "line_pairs_0p5mm", *prepared_, up, final.predicted);
+        chart_line_pair_contrast(*chart_, "line_pairs_0p5mm", *prepared_, up, final.predicted);
     const auto d =
-        chart_line_pair_contrast(chart_, "line_pairs_0p5mm", *prepared_, up, direct.predicted);
+        chart_line_pair_contrast(*chart_, "line_pairs_0p5mm", *prepared_, up, direct.predicted);
     q["contrast_0p5mm"] = c ? nlohmann::json(*c) : nlohmann::json(nullptr);
     q["direct_contrast_0p5mm"] = d ? nlohmann::json(*d) : nlohmann::json(nullptr);
   }

@@ -15,6 +15,7 @@
 #include "core/job/job.h"
 #include "core/profile/printer_profile.h"
 #include "driver/checkpoint.h"
+#include "formats/chart_json.h"
 
 namespace unscatter {
 
@@ -85,7 +86,7 @@ class PrintJob {
   double refine_seconds_ = 0.0;
   std::filesystem::path out_;
   bool force_ = false, resume_ = false, checkpointing_ = false;
-  nlohmann::json chart_;  ///< the model's FILE.chart.json, when there is one
+  std::optional<ChartDescription> chart_;  ///< the model's FILE.chart.json, when there is one
   std::filesystem::path chart_path_;
   std::optional<SolutionEvaluation> evaluation_;         ///< of the printed solution
   std::optional<SolutionEvaluation> direct_evaluation_;  ///< of the direct mode's solution
