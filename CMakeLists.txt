@@ -33,6 +33,13 @@ function(unscatter_target name)
   target_include_directories(${name} PUBLIC ${PROJECT_SOURCE_DIR})
 endfunction()
 
+# A fuzzing build (tests/fuzz/run.sh): only the parsers, instrumented, with clang.
+option(UNSCATTER_FUZZ "Build the libFuzzer targets of tests/fuzz instead of the product" OFF)
+if(UNSCATTER_FUZZ)
+  add_subdirectory(tests/fuzz)
+  return()
+endif()
+
 add_subdirectory(core)
 add_subdirectory(formats)
 add_subdirectory(calibration)

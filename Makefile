@@ -21,8 +21,12 @@ demo: build
 	  --mode compensate --report-spp 64 --out out/demo --force
 	@echo "report: $$(pwd)/out/demo/report.html"
 
+# The test suite, then every parser's fuzz target for FUZZ_SECONDS each (a separate clang
+# build of the parsers only, in $(BUILD)-fuzz; tests/fuzz/run.sh).
+FUZZ_SECONDS ?= 20
 test: build
 	cd $(BUILD) && ctest --output-on-failure -j$(JOBS) --timeout 900
+	FUZZ_BUILD=$(BUILD)-fuzz JOBS=$(JOBS) bash tests/fuzz/run.sh $(FUZZ_SECONDS)
 
 package: build
 	cd $(BUILD) && cpack -G DEB

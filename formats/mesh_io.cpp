@@ -8,6 +8,8 @@
 #include <algorithm>
 #include <cctype>
 #include <cmath>
+#include <cstdint>
+#include <cstring>
 #include <fstream>
 #include <limits>
 
@@ -137,10 +139,21 @@ Texture read_texture(OIIO::ImageInput& input, const std::string& label) {
   if (pixels > (int64_t(1) << 28))
     fail_image("image too large (" + std::to_string(spec.width) + "x" +
                std::to_string(spec.height) + ")");
-  // Grey (+ alpha) images are read as one channel and spread to RGB; alpha is dropped.
-  const int channels = spec.nchannels >= 3 ? 3 : 1;
-  std::vector<float> values(size_t(pixels) * size_t(channels));
-  if (!input.read_image(0, 0, 0, channels, OIIO::TypeDesc::FLOAT, values.data()))
+  // Read in the file's own type and channels: a conversion while reading makes OpenImageIO
+  // stage the image in 64 MiB chunks of floats. 8-bit and 16-bit files (nearly all textures)
+  // are then decoded here; other integer types are read as float.
+  const int stored = spec.nchannels;
+  const bool is_float = spec.format.basetype == OIIO::TypeDesc::FLOAT ||
+                        spec.format.basetype == OIIO::TypeDesc::HALF ||
+                        spec.format.basetype == OIIO::TypeDesc::DOUBLE;
+  const OIIO::TypeDesc read_as =
+      spec.format.basetype == OIIO::TypeDesc::UINT8    ? OIIO::TypeDesc::UINT8
+      : spec.format.basetype == OIIO::TypeDesc::UINT16 ? OIIO::TypeDesc::UINT16
+                                                       : OIIO::TypeDesc::FLOAT;
+  std::vector<unsigned char> raw(size_t(pixels) * size_t(stored) * read_as.size());
+  // UNKNOWN asks for the file's type, the one request OpenImageIO reads without staging.
+  const OIIO::TypeDesc request = read_as == spec.format ? OIIO::TypeDesc::UNKNOWN : read_as;
+  if (!input.read_image(0, 0, 0, stored, request, raw.data()))
     fail_image("cannot decode image: " + library_message(input.geterror()));
   input.close();
 
@@ -149,23 +162,28 @@ Texture read_texture(OIIO::ImageInput& input, const std::string& label) {
   texture.width = spec.width;
   texture.height = spec.height;
   texture.texels.resize(size_t(pixels));
-  const bool is_float = spec.format.basetype == OIIO::TypeDesc::FLOAT ||
-                        spec.format.basetype == OIIO::TypeDesc::HALF ||
-                        spec.format.basetype == OIIO::TypeDesc::DOUBLE;
-  const bool is_8bit = spec.format.basetype == OIIO::TypeDesc::UINT8;
   const auto& table = srgb8_table();
-  auto decode = [&](float v) {
+  // Linear value of stored value number `i`.
+  auto decode = [&](size_t i) -> float {
+    if (read_as == OIIO::TypeDesc::UINT8) return table[raw[i]];
+    if (read_as == OIIO::TypeDesc::UINT16) {
+      std::uint16_t v;
+      std::memcpy(&v, &raw[2 * i], 2);
+      return srgb_decode(float(v) / 65535.0f);
+    }
+    float v;
+    std::memcpy(&v, &raw[4 * i], 4);
     // Floating-point files (EXR, HDR) hold linear values already.
     if (is_float) return std::isfinite(v) ? std::max(v, 0.0f) : 0.0f;
-    if (is_8bit) return table[size_t(std::clamp(std::lround(v * 255.0f), 0L, 255L))];
     return srgb_decode(v);
   };
+  // Grey (+ alpha) images are spread to RGB; alpha is dropped.
   for (size_t i = 0; i < texture.texels.size(); ++i) {
-    if (channels == 3) {
-      texture.texels[i] =
-          glm::vec3(decode(values[3 * i]), decode(values[3 * i + 1]), decode(values[3 * i + 2]));
+    const size_t first = i * size_t(stored);
+    if (stored >= 3) {
+      texture.texels[i] = glm::vec3(decode(first), decode(first + 1), decode(first + 2));
     } else {
-      texture.texels[i] = glm::vec3(decode(values[i]));
+      texture.texels[i] = glm::vec3(decode(first));
     }
   }
   return texture;

@@ -397,14 +397,14 @@ Scene load_ply(const std::filesystem::path& path, Diagnostics& diagnostics) {
         }
       }
       if (is_vertex) {
-        const glm::vec3 position(float(values[size_t(x)]), float(values[size_t(y)]),
-                                 float(values[size_t(z)]));
+        const auto position =
+            glm::vec3(float(values[size_t(x)]), float(values[size_t(y)]), float(values[size_t(z)]));
         if (!std::isfinite(position.x) || !std::isfinite(position.y) || !std::isfinite(position.z))
           fail(path, item + ": position is not finite");
         scene.positions.push_back(position);
         if (nx >= 0) {
-          glm::vec3 n(float(values[size_t(nx)]), float(values[size_t(ny)]),
-                      float(values[size_t(nz)]));
+          auto n = glm::vec3(float(values[size_t(nx)]), float(values[size_t(ny)]),
+                             float(values[size_t(nz)]));
           const float length = std::sqrt(n.x * n.x + n.y * n.y + n.z * n.z);
           // Zero: surface_normal falls back to the face normal.
           n = length > 0.0f && std::isfinite(length) ? n / length : glm::vec3(0.0f);

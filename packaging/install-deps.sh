@@ -18,6 +18,7 @@ PACKAGES=(
   lib3mf-dev                              # 3MF models
   help2man dpkg-dev                       # man page from --help; .deb packages
   chromium                                # headless browser: the report page test opens report.html
+  clang libclang-rt-14-dev                # the fuzz targets (libFuzzer, sanitizers): tests/fuzz
 )
 
 missing=()
