@@ -1,4 +1,5 @@
-// 3MF packages (zip + XML) through lib3mf.
+// One model format read by load_mesh from a file of extension UNSCATTER_FUZZ_EXTENSION (set
+// per target in CMakeLists.txt): ".ply" (ASCII and binary) or ".3mf" (zip + XML via lib3mf).
 #include <cstdio>
 
 #include "core/common/error.h"
@@ -7,7 +8,7 @@
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, size_t size) {
   using namespace unscatter;
-  const auto path = fuzz::write_input("fuzz.3mf", data, size);
+  const auto path = fuzz::write_input(std::string("fuzz") + UNSCATTER_FUZZ_EXTENSION, data, size);
   Diagnostics diagnostics;
   UNSCATTER_FUZZ_EXPECT_ERRORS_ONLY(load_mesh(path, diagnostics));
   return 0;
