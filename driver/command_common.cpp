@@ -1,5 +1,6 @@
 #include "driver/command_common.h"
 
+#include <CLI/CLI.hpp>
 #include <csignal>
 #include <cstdio>
 #include <filesystem>
@@ -60,6 +61,19 @@ const volatile int* cancel_flag() {
 bool CancellableProgress::wasInterrupted(int percent) {
   progress_.wasInterrupted(percent);
   return g_cancel != 0;
+}
+
+void add_model_limit_options(CLI::App* command, ModelLimits& limits) {
+  command
+      ->add_option("--max-triangles", limits.max_triangles,
+                   "Refuse a model with more triangles (polygons split, instances counted)")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  command
+      ->add_option("--max-texture-pixels", limits.max_texture_pixels,
+                   "Refuse a texture with more pixels (width x height), before decoding it")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
 }
 
 }  // namespace unscatter

@@ -6,8 +6,13 @@
 #include <vector>
 
 #include "core/common/interrupter.h"
+#include "core/scene/scene.h"
 #include "driver/cli_progress.h"
 #include "unscatter/driver_abi.h"
+
+namespace CLI {
+class App;
+}  // namespace CLI
 
 namespace unscatter {
 
@@ -28,6 +33,9 @@ unscatter_up_axis parse_up(const std::string& up);
 
 /// Millimetres per model unit for --units mm|cm|m|in; throws InputError otherwise.
 double unit_to_mm(const std::string& unit);
+
+/// Adds --max-triangles and --max-texture-pixels (the readers' ModelLimits) to `command`.
+void add_model_limit_options(CLI::App* command, ModelLimits& limits);
 
 /// From now on Ctrl-C raises the cancel flag instead of ending the process.
 void cancel_on_sigint();

@@ -32,6 +32,11 @@ JobSettings job_settings_from_abi(const unscatter_job_settings& s) {
       settings.refine.parameters.c_a = s.ca;
     }
   }
+  if (s.struct_size >=
+      offsetof(unscatter_job_settings, max_texture_pixels) + sizeof s.max_texture_pixels) {
+    if (s.max_triangles > 0) settings.model_limits.max_triangles = s.max_triangles;
+    if (s.max_texture_pixels > 0) settings.model_limits.max_texture_pixels = s.max_texture_pixels;
+  }
   if (s.struct_size >= offsetof(unscatter_job_settings, report) + sizeof s.report) {
     if (s.converged_de < 0.0) settings.refine.converged_delta_e = 0.0;
     if (s.converged_de > 0.0) settings.refine.converged_delta_e = s.converged_de;

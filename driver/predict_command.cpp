@@ -41,6 +41,7 @@ void add_model_job_options(CLI::App* sub, ModelJobArgs& job) {
                   "size)");
   sub->add_option("--up", job.up, "Model axis that points up: x, y, z")->capture_default_str();
   sub->add_flag("--allow-open", job.allow_open, "Accept meshes that are not closed");
+  add_model_limit_options(sub, job.limits);
   sub->add_option("--threads", job.threads, "Worker threads (0: all cores)")
       ->capture_default_str()
       ->check(CLI::NonNegativeNumber);
@@ -85,6 +86,16 @@ PredictableJob prepare_predictable_job(ModelJobArgs args, Interrupter& interrupt
       }
       if (args.profile.empty() && manifest.contains("profile"))
         args.profile = manifest["profile"].at("id").get<std::string>();
+      // The limits it was read with, unless given again.
+      if (manifest.contains("settings") && manifest["settings"].contains("model_limits")) {
+        const auto& limits_json = manifest["settings"]["model_limits"];
+        const ModelLimits defaults;
+        if (args.limits.max_triangles == defaults.max_triangles)
+          args.limits.max_triangles = limits_json.at("max_triangles").get<std::uint64_t>();
+        if (args.limits.max_texture_pixels == defaults.max_texture_pixels)
+          args.limits.max_texture_pixels =
+              limits_json.at("max_texture_pixels").get<std::uint64_t>();
+      }
       // The placement the job was printed with, so the same object is rebuilt.
       if (manifest.contains("settings") && manifest["settings"].contains("placement")) {
         const auto& placement = manifest["settings"]["placement"];
@@ -121,12 +132,14 @@ PredictableJob prepare_predictable_job(ModelJobArgs args, Interrupter& interrupt
   abi.size_mm = args.size_mm;
   abi.up = parse_up(args.up);
   abi.allow_open = args.allow_open ? 1 : 0;
+  abi.max_triangles = args.limits.max_triangles;
+  abi.max_texture_pixels = args.limits.max_texture_pixels;
   const JobSettings settings = job_settings_from_abi(abi);
 
   PredictableJob out;
   out.model = model;
   out.profile = profile;
-  Scene scene = load_mesh(model, diagnostics);
+  Scene scene = load_mesh(model, diagnostics, settings.model_limits);
   out.job = prepare_job(std::move(scene), profile, settings, interrupter, diagnostics);
   const openvdb::Vec3SGrid::Ptr solution = job_solution_volume(out.job);
   out.medium.emplace(build_material_grid(out.job.grid, *solution, out.job.printer, out.job.halftone,

@@ -24,6 +24,7 @@ struct ModelJobArgs {
   double size_mm = 0.0;
   std::string up = "y";
   bool allow_open = false;
+  ModelLimits limits;
   int threads = 0;
   bool quiet = false;
 };

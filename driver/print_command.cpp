@@ -137,6 +137,7 @@ CLI::App* add_print_command(CLI::App& app, PrintArgs& args) {
       ->capture_default_str();
   print->add_flag("--force", args.force, "Replace an existing job folder");
   print->add_flag("--allow-open", args.allow_open, "Print meshes that are not closed");
+  add_model_limit_options(print, args.limits);
   print->add_flag("--quiet", args.quiet, "No progress output");
   print->add_option("--format", args.format, "Output format (see `unscatter formats`)")
       ->capture_default_str();
@@ -185,6 +186,8 @@ int run_print(const PrintArgs& args, const std::string& command_line) {
   settings.force = args.force ? 1 : 0;
   settings.threads = args.threads;
   settings.allow_open = args.allow_open ? 1 : 0;
+  settings.max_triangles = args.limits.max_triangles;
+  settings.max_texture_pixels = args.limits.max_texture_pixels;
   settings.command_line = command_line.c_str();
   settings.on_message = relay_message;
   settings.message_user = &progress;

@@ -79,7 +79,7 @@ PrintJob::PrintJob(const fs::path& model, PrinterProfile profile, JobSettings se
       profile_(std::move(profile)),
       settings_(settings),
       diagnostics_(diagnostics),
-      scene_(std::make_unique<Scene>(load_mesh(model, diagnostics))) {
+      scene_(std::make_unique<Scene>(load_mesh(model, diagnostics, settings.model_limits))) {
   // A test chart's description beside the model (FILE.chart.json for FILE.glb) goes with the
   // job and lets the report measure its features.
   fs::path chart = model;
@@ -254,6 +254,9 @@ nlohmann::json settings_json(const JobSettings& s) {
   return {{"mode", mode_name(s.mode)},
           {"placement", placement},
           {"allow_open", s.allow_open},
+          {"model_limits",
+           {{"max_triangles", s.model_limits.max_triangles},
+            {"max_texture_pixels", s.model_limits.max_texture_pixels}}},
           {"seed", s.seed},
           {"direct_shell_mm", s.direct_shell_mm},
           {"compensation_depth_mm", s.compensation_depth_mm},

@@ -32,8 +32,8 @@ constexpr int kMaxComponentDepth = 32;
 /// Uncompressed bytes a package may hold before lib3mf is asked to parse it: a 3MF is a zip,
 /// and a small file can claim gigabytes of XML (a zip bomb).
 constexpr std::uint64_t kMaxPackageBytes = std::uint64_t(4) << 30;
-/// Triangles the scene may collect across all build items (instances count again).
-constexpr std::uint64_t kMaxTriangles = 200'000'000;
+/// The largest expansion deflate can encode (258-byte matches of 2 bits each, about 1032:1).
+constexpr std::uint64_t kMaxDeflateRatio = 1032;
 
 /// One lib3mf object, released when the wrapper goes out of scope.
 class Handle {
@@ -58,13 +58,27 @@ void check_package(const std::filesystem::path& path) {
   zip_t* archive = zip_open(path.c_str(), ZIP_RDONLY, &error);
   if (archive == nullptr) fail(path, "not a 3MF package (not a zip archive)");
   std::uint64_t total = 0;
+  std::string implausible;
   const zip_int64_t entries = zip_get_num_entries(archive, 0);
-  for (zip_int64_t i = 0; i < entries; ++i) {
+  for (zip_int64_t i = 0; i < entries && implausible.empty(); ++i) {
     zip_stat_t stat;
-    if (zip_stat_index(archive, zip_uint64_t(i), 0, &stat) == 0 && (stat.valid & ZIP_STAT_SIZE))
-      total += stat.size;
+    if (zip_stat_index(archive, zip_uint64_t(i), 0, &stat) != 0 || !(stat.valid & ZIP_STAT_SIZE))
+      continue;
+    total += stat.size;
+    // lib3mf allocates an entry's stated size before inflating it, so a corrupt size field
+    // would cost that memory. Deflate expands at most 1032:1; a stored entry not at all.
+    if ((stat.valid & ZIP_STAT_COMP_SIZE) && (stat.valid & ZIP_STAT_COMP_METHOD)) {
+      const std::uint64_t most = stat.comp_method == ZIP_CM_STORE
+                                     ? stat.comp_size
+                                     : kMaxDeflateRatio * stat.comp_size + 1024;
+      if (stat.size > most)
+        implausible = "entry '" + library_message(stat.name ? stat.name : "?") + "' claims " +
+                      std::to_string(stat.size) + " bytes from " + std::to_string(stat.comp_size) +
+                      " compressed, more than its compression can hold (corrupt)";
+    }
   }
   zip_discard(archive);
+  if (!implausible.empty()) fail(path, implausible);
   if (total > kMaxPackageBytes)
     fail(path, "the package unpacks to " + std::to_string(total >> 20) + " MiB, more than the " +
                    std::to_string(kMaxPackageBytes >> 20) + " MiB a model may hold");
@@ -107,8 +121,8 @@ struct CornerLook {
 
 class Reader {
  public:
-  Reader(const std::filesystem::path& path, Diagnostics& diagnostics)
-      : path_(path), diagnostics_(diagnostics) {}
+  Reader(const std::filesystem::path& path, Diagnostics& diagnostics, const ModelLimits& limits)
+      : path_(path), diagnostics_(diagnostics), limits_(limits) {}
 
   Scene read() {
     check_input_file(path_);
@@ -242,9 +256,8 @@ class Reader {
     DWORD vertex_count = 0, triangle_count = 0;
     check(NMR::lib3mf_meshobject_getvertexcount(mesh, &vertex_count), mesh, element);
     check(NMR::lib3mf_meshobject_gettrianglecount(mesh, &triangle_count), mesh, element);
-    if (scene_.triangles.size() + triangle_count > kMaxTriangles)
-      fail(path_, element + ": more than the " + std::to_string(kMaxTriangles) +
-                      " triangles a print can use");
+    // Instances count again: the limit is on the scene the build makes.
+    check_triangle_limit(path_, element, scene_.triangles.size(), triangle_count, limits_);
     if (triangle_count == 0) return;
     std::vector<NMR::MODELMESHVERTEX> vertices(vertex_count);
     std::vector<NMR::MODELMESHTRIANGLE> triangles(triangle_count);
@@ -400,7 +413,7 @@ class Reader {
       const std::string ext = lower_extension(name);
       if (ext != ".png" && ext != ".jpg" && ext != ".jpeg")
         name += content == NMR::MODELTEXTURETYPE_JPEG ? ".jpg" : ".png";
-      Texture decoded = decode_texture_image(bytes, name);
+      Texture decoded = decode_texture_image(bytes, name, limits_.max_texture_pixels);
       NMR::eModelTextureTileStyle tile_u = NMR::MODELTEXTURETILESTYLE_WRAP;
       NMR::eModelTextureTileStyle tile_v = NMR::MODELTEXTURETILESTYLE_WRAP;
       check(NMR::lib3mf_texture2d_gettilestyleuv(texture.get(), &tile_u, &tile_v), texture.get(),
@@ -472,6 +485,7 @@ class Reader {
 
   const std::filesystem::path& path_;
   Diagnostics& diagnostics_;
+  const ModelLimits& limits_;
   Handle model_;
   Scene scene_;
   std::vector<glm::vec2> uvs_;
@@ -484,8 +498,9 @@ class Reader {
 
 }  // namespace
 
-Scene load_3mf(const std::filesystem::path& path, Diagnostics& diagnostics) {
-  return Reader(path, diagnostics).read();
+Scene load_3mf(const std::filesystem::path& path, Diagnostics& diagnostics,
+               const ModelLimits& limits) {
+  return Reader(path, diagnostics, limits).read();
 }
 
 }  // namespace unscatter

@@ -32,6 +32,7 @@ using namespace mesh_detail;
 /// images) and a place for the reasons of images that could not be decoded, by image index.
 struct ImageContext {
   const tinygltf::Model* model = nullptr;
+  std::uint64_t max_pixels = 0;
   std::map<int, std::string> failures;
 };
 
@@ -58,10 +59,17 @@ bool load_image_leniently(tinygltf::Image* image, const int image_index, std::st
   (void)err;
   auto& context = *static_cast<ImageContext*>(user_data);
   std::string reason;
+  int width = 0, height = 0, components = 0;
   if (size <= 0) {
     reason = "no image data";
   } else if (image->bufferView >= 0 && !inside_buffers(*context.model, bytes, size)) {
     reason = "buffer view " + std::to_string(image->bufferView) + " exceeds its buffer";
+  } else if (stbi_info_from_memory(bytes, size, &width, &height, &components) &&
+             std::uint64_t(width) * std::uint64_t(height) > context.max_pixels) {
+    // Read from the header before stb allocates the pixels.
+    reason = "image too large (" + std::to_string(width) + "x" + std::to_string(height) +
+             ", more than the limit of " + std::to_string(context.max_pixels) +
+             " pixels; raise it with --max-texture-pixels)";
   } else if (tinygltf::LoadImageData(image, image_index, &reason, warn, req_width, req_height,
                                      bytes, size, nullptr)) {
     return true;
@@ -180,8 +188,8 @@ double read_component(const unsigned char* p, int component_type, bool normalize
 /// Reads one model into a Scene; one instance per load.
 class GltfReader {
  public:
-  GltfReader(const std::filesystem::path& path, Diagnostics& diagnostics)
-      : path_(path), diagnostics_(diagnostics) {}
+  GltfReader(const std::filesystem::path& path, Diagnostics& diagnostics, const ModelLimits& limits)
+      : path_(path), diagnostics_(diagnostics), limits_(limits) {}
 
   Scene read() {
     check_input_file(path_);
@@ -220,6 +228,7 @@ class GltfReader {
     const bool binary = std::memcmp(magic, "glTF", 4) == 0;
     tinygltf::TinyGLTF loader;
     image_context_.model = &model_;
+    image_context_.max_pixels = limits_.max_texture_pixels;
     loader.SetImageLoader(load_image_leniently, &image_context_);
     std::string err, warn_text;
     bool ok = false;
@@ -688,6 +697,8 @@ class GltfReader {
     }
     const std::vector<uint32_t> indices = triangle_indices(primitive, mode, n, element);
     if (indices.empty()) return;
+    // Nodes may instance a mesh many times: the limit is on the scene they make.
+    check_triangle_limit(path_, element, scene_.triangles.size(), indices.size() / 3, limits_);
 
     const size_t base = scene_.positions.size();
     if (base + n > size_t(std::numeric_limits<uint32_t>::max()))
@@ -740,6 +751,7 @@ class GltfReader {
 
   std::filesystem::path path_;
   Diagnostics& diagnostics_;
+  const ModelLimits& limits_;
   tinygltf::Model model_;
   ImageContext image_context_;
   Scene scene_;
@@ -756,9 +768,10 @@ class GltfReader {
 
 }  // namespace
 
-Scene load_gltf(const std::filesystem::path& path, Diagnostics& diagnostics) {
+Scene load_gltf(const std::filesystem::path& path, Diagnostics& diagnostics,
+                const ModelLimits& limits) {
   try {
-    return GltfReader(path, diagnostics).read();
+    return GltfReader(path, diagnostics, limits).read();
   } catch (const std::bad_alloc&) {
     // A corrupt count can ask for more memory than exists; that is the file's fault.
     fail(path, "too large to load (out of memory)");

@@ -78,6 +78,13 @@ void check_input_file(const std::filesystem::path& path) {
   if (size == 0) fail(path, "empty file");
 }
 
+void check_triangle_limit(const std::filesystem::path& path, const std::string& element,
+                          std::uint64_t current, std::uint64_t adding, const ModelLimits& limits) {
+  if (adding <= limits.max_triangles && current <= limits.max_triangles - adding) return;
+  fail(path, element + ": more than " + std::to_string(limits.max_triangles) +
+                 " triangles (the limit; raise it with --max-triangles)");
+}
+
 std::string lower_extension(const std::filesystem::path& path) {
   std::string ext = path.extension().string();
   std::transform(ext.begin(), ext.end(), ext.begin(),
@@ -115,12 +122,13 @@ int untextured_material(Scene& scene, int m, std::vector<int>& cache) {
 
 using namespace mesh_detail;
 
-Scene load_mesh(const std::filesystem::path& path, Diagnostics& diagnostics) {
+Scene load_mesh(const std::filesystem::path& path, Diagnostics& diagnostics,
+                const ModelLimits& limits) {
   const std::string ext = lower_extension(path);
-  if (ext == ".gltf" || ext == ".glb") return load_gltf(path, diagnostics);
-  if (ext == ".obj") return load_obj(path, diagnostics);
-  if (ext == ".ply") return load_ply(path, diagnostics);
-  if (ext == ".3mf") return load_3mf(path, diagnostics);
+  if (ext == ".gltf" || ext == ".glb") return load_gltf(path, diagnostics, limits);
+  if (ext == ".obj") return load_obj(path, diagnostics, limits);
+  if (ext == ".ply") return load_ply(path, diagnostics, limits);
+  if (ext == ".3mf") return load_3mf(path, diagnostics, limits);
   fail(path, "unsupported model format '" + ext + "' (expected .gltf, .glb, .obj, .ply or .3mf)");
 }
 
@@ -128,17 +136,18 @@ namespace {
 
 // Decodes the image `input` has open into a linear-RGB texture; `label` names it in messages
 // and becomes Texture::source.
-Texture read_texture(OIIO::ImageInput& input, const std::string& label) {
+Texture read_texture(OIIO::ImageInput& input, const std::string& label, std::uint64_t max_pixels) {
   auto fail_image = [&](const std::string& problem) -> void {
     throw InputError(label + ": " + one_line(problem));
   };
   const OIIO::ImageSpec spec = input.spec();
   const int64_t pixels = int64_t(spec.width) * int64_t(spec.height);
   if (spec.width <= 0 || spec.height <= 0 || spec.nchannels <= 0) fail_image("image has no pixels");
-  // 2^28 texels of vec3 is 3 GiB: anything larger is a corrupt header, not a texture.
-  if (pixels > (int64_t(1) << 28))
+  // Checked on the header, before the pixels are allocated (a corrupt header claims any size).
+  if (std::uint64_t(pixels) > max_pixels)
     fail_image("image too large (" + std::to_string(spec.width) + "x" +
-               std::to_string(spec.height) + ")");
+               std::to_string(spec.height) + ", more than the limit of " +
+               std::to_string(max_pixels) + " pixels; raise it with --max-texture-pixels)");
   // Read in the file's own type and channels: a conversion while reading makes OpenImageIO
   // stage the image in 64 MiB chunks of floats. 8-bit and 16-bit files (nearly all textures)
   // are then decoded here; other integer types are read as float.
@@ -199,15 +208,16 @@ OIIO::ImageSpec unassociated_alpha() {
 
 }  // namespace
 
-Texture load_texture_image(const std::filesystem::path& path) {
+Texture load_texture_image(const std::filesystem::path& path, std::uint64_t max_pixels) {
   check_input_file(path);
   const OIIO::ImageSpec config = unassociated_alpha();
   auto input = OIIO::ImageInput::open(path.string(), &config);
   if (!input) fail(path, "cannot decode image: " + library_message(OIIO::geterror()));
-  return read_texture(*input, file_label(path));
+  return read_texture(*input, file_label(path), max_pixels);
 }
 
-Texture decode_texture_image(const std::string& bytes, const std::string& name) {
+Texture decode_texture_image(const std::string& bytes, const std::string& name,
+                             std::uint64_t max_pixels) {
   if (bytes.empty()) throw InputError(name + ": empty image");
   OIIO::Filesystem::IOMemReader proxy(bytes.data(), bytes.size());
   OIIO::ImageSpec config = unassociated_alpha();
@@ -217,7 +227,7 @@ Texture decode_texture_image(const std::string& bytes, const std::string& name) 
   auto input = OIIO::ImageInput::open(name, &config);
   if (!input)
     throw InputError(name + ": cannot decode image: " + library_message(OIIO::geterror()));
-  return read_texture(*input, name);
+  return read_texture(*input, name, max_pixels);
 }
 
 }  // namespace unscatter

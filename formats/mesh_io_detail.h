@@ -2,6 +2,7 @@
 // Helpers shared by the mesh readers (mesh_io.cpp, mesh_gltf.cpp, mesh_obj.cpp); not part of
 // the public interface.
 #include <array>
+#include <cstdint>
 #include <filesystem>
 #include <string>
 #include <vector>
@@ -27,6 +28,11 @@ std::string library_message(const std::string& text);
 
 /// Throws InputError unless `path` names an existing, readable, non-empty regular file.
 void check_input_file(const std::filesystem::path& path);
+
+/// Throws InputError "<file>: <element>: more than N triangles ... (--max-triangles)" when
+/// adding `adding` triangles to `current` would pass limits.max_triangles.
+void check_triangle_limit(const std::filesystem::path& path, const std::string& element,
+                          std::uint64_t current, std::uint64_t adding, const ModelLimits& limits);
 
 /// The extension of `path` in lower case, with its dot (".glb").
 std::string lower_extension(const std::filesystem::path& path);

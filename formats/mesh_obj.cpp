@@ -176,8 +176,8 @@ struct ResolvedMaterial {
 
 class ObjReader {
  public:
-  ObjReader(const std::filesystem::path& path, Diagnostics& diagnostics)
-      : path_(path), diagnostics_(diagnostics), mtl_(path.parent_path()) {}
+  ObjReader(const std::filesystem::path& path, Diagnostics& diagnostics, const ModelLimits& limits)
+      : path_(path), diagnostics_(diagnostics), limits_(limits), mtl_(path.parent_path()) {}
 
   Scene read() {
     check_input_file(path_);
@@ -256,7 +256,7 @@ class ObjReader {
                                   file.string() + "); " + fallback);
     } else {
       try {
-        Texture texture = load_texture_image(file);
+        Texture texture = load_texture_image(file, limits_.max_texture_pixels);
         // MTL textures repeat unless "-clamp on".
         texture.wrap_s = texture.wrap_t = clamp ? TextureWrap::ClampToEdge : TextureWrap::Repeat;
         scene_.textures.push_back(std::move(texture));
@@ -396,6 +396,8 @@ class ObjReader {
             scene_material = untextured_material(scene_, scene_material, untextured_cache_);
         }
         const std::vector<size_t> tris = triangulate(corners);
+        check_triangle_limit(path_, "shape " + std::to_string(s) + " face " + std::to_string(f),
+                             scene_.triangles.size(), tris.size() / 3, limits_);
         for (size_t t = 0; t + 2 < tris.size(); t += 3) {
           glm::uvec3 tri;
           for (int k = 0; k < 3; ++k)
@@ -413,6 +415,7 @@ class ObjReader {
 
   std::filesystem::path path_;
   Diagnostics& diagnostics_;
+  const ModelLimits& limits_;
   MtlReader mtl_;
   tinyobj::attrib_t attrib_;
   std::vector<tinyobj::shape_t> shapes_;
@@ -430,9 +433,10 @@ class ObjReader {
 
 }  // namespace
 
-Scene load_obj(const std::filesystem::path& path, Diagnostics& diagnostics) {
+Scene load_obj(const std::filesystem::path& path, Diagnostics& diagnostics,
+               const ModelLimits& limits) {
   try {
-    return ObjReader(path, diagnostics).read();
+    return ObjReader(path, diagnostics, limits).read();
   } catch (const std::bad_alloc&) {
     fail(path, "too large to load (out of memory)");
   } catch (const std::length_error&) {

@@ -31,7 +31,6 @@ namespace {
 
 /// Elements a PLY may declare before the reader refuses it as implausible (a corrupt count).
 constexpr std::uint64_t kMaxPlyVertices = 100'000'000;
-constexpr std::uint64_t kMaxPlyFaces = 200'000'000;
 constexpr unsigned kMaxPolygonCorners = 1024;
 
 enum class Format { Ascii, BinaryLittle, BinaryBig };
@@ -290,7 +289,8 @@ int find_any(const Element& e, std::initializer_list<const char*> names) {
 
 }  // namespace
 
-Scene load_ply(const std::filesystem::path& path, Diagnostics& diagnostics) {
+Scene load_ply(const std::filesystem::path& path, Diagnostics& diagnostics,
+               const ModelLimits& limits) {
   check_input_file(path);
   std::string bytes;
   {
@@ -325,9 +325,8 @@ Scene load_ply(const std::filesystem::path& path, Diagnostics& diagnostics) {
     if (is_vertex && e.count > kMaxPlyVertices)
       fail(path, element + ": " + std::to_string(e.count) + " vertices, more than the " +
                      std::to_string(kMaxPlyVertices) + " a print can use");
-    if (is_face && e.count > kMaxPlyFaces)
-      fail(path, element + ": " + std::to_string(e.count) + " faces, more than the " +
-                     std::to_string(kMaxPlyFaces) + " a print can use");
+    // Each face is at least one triangle: refused before anything is allocated.
+    if (is_face) check_triangle_limit(path, element, 0, e.count, limits);
 
     int x = -1, y = -1, z = -1, nx = -1, ny = -1, nz = -1, r = -1, g = -1, b = -1, u = -1, v = -1;
     int indices = -1, texcoords = -1;
@@ -434,6 +433,7 @@ Scene load_ply(const std::filesystem::path& path, Diagnostics& diagnostics) {
           continue;
         }
         const bool with_uvs = texcoords >= 0 && polygon_uvs.size() == polygon.size();
+        check_triangle_limit(path, item, scene.triangles.size(), polygon.size() - 2, limits);
         for (size_t k = 1; k + 1 < polygon.size(); ++k) {
           scene.triangles.push_back({polygon[0], polygon[k], polygon[k + 1]});
           if (with_uvs) {
@@ -483,7 +483,7 @@ Scene load_ply(const std::filesystem::path& path, Diagnostics& diagnostics) {
                        "' but no texture coordinates; the texture is not used");
     } else {
       try {
-        scene.textures.push_back(load_texture_image(image));
+        scene.textures.push_back(load_texture_image(image, limits.max_texture_pixels));
         material.texture = 0;
       } catch (const InputError& error) {
         diagnostics.warn(std::string(error.what()) + " (TextureFile of " + file_label(path) +

@@ -23,6 +23,8 @@ void write_png(const std::filesystem::path& path, const RgbImage& image);
 RgbImage read_png(const std::filesystem::path& path);
 
 /// Pixels per metre for a resolution in dots per inch, rounded as the pHYs chunk stores it.
-inline uint32_t dpi_to_pixels_per_metre(double dpi) { return uint32_t(dpi / 0.0254 + 0.5); }
+inline uint32_t dpi_to_pixels_per_metre(double dpi) {
+  return uint32_t(dpi / 0.0254 + 0.5);
+}
 
 }  // namespace unscatter

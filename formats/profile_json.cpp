@@ -411,6 +411,11 @@ json parse_json(const fs::path& path) {
     fail(path, "",
          "JSON syntax error at line " + std::to_string(line) + ", column " +
              std::to_string(std::max<size_t>(column, 1)) + ": " + detail);
+  } catch (const json::exception& e) {
+    // A number too large for a double (out_of_range 406) and the like: found by fuzzing.
+    std::string detail = e.what();
+    if (auto p = detail.find("] "); p != std::string::npos) detail = detail.substr(p + 2);
+    fail(path, "", "not valid JSON: " + detail);
   }
 }
 

@@ -42,6 +42,7 @@ struct JobSettings {
   PrintMode mode = PrintMode::Compensate;
   PlacementOptions placement;
   bool allow_open = false;       ///< print meshes that are not closed
+  ModelLimits model_limits;      ///< how large a model the readers accept
   uint64_t seed = 0;             ///< for the Monte Carlo stages
   double direct_shell_mm = 0.1;  ///< colour shell depth of the direct mode and the initialization
   double compensation_depth_mm = 3.0;  ///< deepest iso-layer of the compensation (§5.2)

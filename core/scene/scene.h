@@ -1,6 +1,7 @@
 #pragma once
 // The scene: triangles with per-vertex attributes, materials and textures, in millimetres once
 // placed in the printer frame (see placement.h).
+#include <cstdint>
 #include <glm/vec2.hpp>
 #include <glm/vec3.hpp>
 #include <glm/vec4.hpp>
@@ -34,6 +35,13 @@ struct Scene {
   std::vector<Texture> textures;
   /// Millimetres per model unit when the file format fixes its unit (glTF: 1000).
   std::optional<double> native_unit_mm;
+};
+
+/// How big a model the readers accept before refusing it as too large for this machine (or as a
+/// corrupt or hostile file): checked before the memory is allocated where the format allows.
+struct ModelLimits {
+  std::uint64_t max_triangles = 200'000'000;      ///< after polygons are split, all instances
+  std::uint64_t max_texture_pixels = 1ull << 28;  ///< per image (2^28: 3 GiB of linear RGB)
 };
 
 /// Linear RGB target colour of triangle `tri` at barycentric coordinates (b0, b1, b2).

@@ -89,6 +89,10 @@ typedef struct unscatter_job_settings {
                         * iteration into out_dir.partial/ (NULL: no checkpoints) */
   int32_t resume;      /* non-zero: continue the checkpoint in out_dir.partial/ */
   int32_t force;       /* non-zero: an existing out_dir may be replaced */
+  /* Model limits: a model with more triangles, or a texture with more pixels, is refused
+   * before it is allocated. Zero: the default (2e8 triangles, 2^28 pixels). */
+  uint64_t max_triangles;
+  uint64_t max_texture_pixels;
 } unscatter_job_settings;
 
 /* An image for in-memory meshes: 8-bit sRGB, row 0 at the top, 3 or 4 channels (alpha is
