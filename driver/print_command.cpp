@@ -79,7 +79,7 @@ int report_failure(unscatter_status status, const unscatter_driver_v1& driver, c
 
 CLI::App* add_print_command(CLI::App& app, PrintArgs& args) {
   CLI::App* print = app.add_subcommand("print", "Turn a textured mesh into a printer slice stack");
-  print->add_option("model", args.model, "Model file (.glb, .gltf, .obj, .ply, .3mf)")->required();
+  print->add_option("model", args.model, "Model file (.glb, .gltf, .obj, .ply, .3mf, .wrl)")->required();
   print->add_option("--profile", args.profile, "Printer profile name or JSON path")
       ->capture_default_str();
   print->add_option("--out", args.out, "Job folder to write")->required();

@@ -289,18 +289,7 @@ TEST(MeshIo3mf, BadPackagesNameFileElementAndProblem) {
               "<object id=\"1\" type=\"model\"><mesh><vertices/><triangles/></mesh></object>",
               "<item objectid=\"1\"/>");
   cases.push_back({"empty.3mf", "no triangles"});
-  for (const Case& c : cases) {
-    Diagnostics diagnostics;
-    try {
-      load_mesh(dir.path / c.name, diagnostics);
-      ADD_FAILURE() << c.name << " loaded";
-    } catch (const InputError& e) {
-      const std::string what = e.what();
-      EXPECT_EQ(what.rfind(c.name + ": ", 0), 0u) << what;
-      EXPECT_NE(what.find(c.expected), std::string::npos) << c.name << ": " << what;
-      EXPECT_EQ(what.find('\n'), std::string::npos) << what;
-    }
-  }
+  for (const Case& c : cases) testing::expect_model_error(dir.path / c.name, c.expected);
   // A damaged texture is a warning and white triangles, like the other readers' images.
   write_package(
       dir.path / "texture.3mf",

@@ -11,7 +11,9 @@
 #include <cstdint>
 #include <cstring>
 #include <fstream>
+#include <glm/geometric.hpp>
 #include <limits>
+#include <sstream>
 
 #include "core/color/color.h"
 #include "core/common/error.h"
@@ -85,6 +87,15 @@ void check_triangle_limit(const std::filesystem::path& path, const std::string& 
                  " triangles (the limit; raise it with --max-triangles)");
 }
 
+std::string read_model_file(const std::filesystem::path& path) {
+  check_input_file(path);
+  std::ifstream in(path, std::ios::binary);
+  std::ostringstream all;
+  all << in.rdbuf();
+  if (!in && !in.eof()) fail(path, "cannot read the file");
+  return all.str();
+}
+
 std::string lower_extension(const std::filesystem::path& path) {
   std::string ext = path.extension().string();
   std::transform(ext.begin(), ext.end(), ext.begin(),
@@ -118,6 +129,69 @@ int untextured_material(Scene& scene, int m, std::vector<int>& cache) {
   return cache[size_t(m)];
 }
 
+std::vector<size_t> triangulate(const std::vector<glm::dvec3>& corners) {
+  const size_t n = corners.size();
+  std::vector<size_t> out;
+  if (n < 3) return out;
+  if (n == 3) return {0, 1, 2};
+  glm::dvec3 normal(0.0);
+  for (size_t i = 0; i < n; ++i) {
+    const glm::dvec3& a = corners[i];
+    const glm::dvec3& b = corners[(i + 1) % n];
+    normal +=
+        glm::dvec3((a.y - b.y) * (a.z + b.z), (a.z - b.z) * (a.x + b.x), (a.x - b.x) * (a.y + b.y));
+  }
+  auto fan = [&](const std::vector<size_t>& ring) {
+    for (size_t i = 1; i + 1 < ring.size(); ++i)
+      out.insert(out.end(), {ring[0], ring[i], ring[i + 1]});
+  };
+  std::vector<size_t> ring(n);
+  for (size_t i = 0; i < n; ++i) ring[i] = i;
+  const double length = glm::length(normal);
+  if (!(length > 0.0) || !std::isfinite(length)) {
+    fan(ring);
+    return out;
+  }
+  normal /= length;
+  // A basis (u, v) of the polygon's plane with u x v = normal, so that the polygon runs
+  // counter-clockwise in 2D.
+  const glm::dvec3 helper = std::abs(normal.x) < 0.9 ? glm::dvec3(1, 0, 0) : glm::dvec3(0, 1, 0);
+  const glm::dvec3 u = glm::normalize(glm::cross(helper, normal));
+  const glm::dvec3 v = glm::cross(normal, u);
+  std::vector<glm::dvec2> p(n);
+  for (size_t i = 0; i < n; ++i)
+    p[i] = glm::dvec2(glm::dot(corners[i], u), glm::dot(corners[i], v));
+  auto cross = [](glm::dvec2 a, glm::dvec2 b, glm::dvec2 c) {
+    return (b.x - a.x) * (c.y - a.y) - (b.y - a.y) * (c.x - a.x);
+  };
+  while (ring.size() > 3) {
+    bool clipped = false;
+    const size_t m = ring.size();
+    // Trying corner 1 first makes a convex polygon come out as the usual fan from corner 0.
+    for (size_t step = 0; step < m && !clipped; ++step) {
+      const size_t k = (step + 1) % m;
+      const size_t ia = ring[(k + m - 1) % m], ib = ring[k], ic = ring[(k + 1) % m];
+      if (cross(p[ia], p[ib], p[ic]) <= 0.0) continue;  // reflex or flat corner
+      bool empty = true;
+      for (size_t j : ring) {
+        if (j == ia || j == ib || j == ic) continue;
+        if (cross(p[ia], p[ib], p[j]) >= 0.0 && cross(p[ib], p[ic], p[j]) >= 0.0 &&
+            cross(p[ic], p[ia], p[j]) >= 0.0) {
+          empty = false;
+          break;
+        }
+      }
+      if (!empty) continue;
+      out.insert(out.end(), {ia, ib, ic});
+      ring.erase(ring.begin() + std::ptrdiff_t(k));
+      clipped = true;
+    }
+    if (!clipped) break;  // self-intersecting or collinear: finish with a fan
+  }
+  fan(ring);
+  return out;
+}
+
 }  // namespace mesh_detail
 
 using namespace mesh_detail;
@@ -129,7 +203,9 @@ Scene load_mesh(const std::filesystem::path& path, Diagnostics& diagnostics,
   if (ext == ".obj") return load_obj(path, diagnostics, limits);
   if (ext == ".ply") return load_ply(path, diagnostics, limits);
   if (ext == ".3mf") return load_3mf(path, diagnostics, limits);
-  fail(path, "unsupported model format '" + ext + "' (expected .gltf, .glb, .obj, .ply or .3mf)");
+  if (ext == ".wrl" || ext == ".vrml") return load_vrml(path, diagnostics, limits);
+  fail(path,
+       "unsupported model format '" + ext + "' (expected .gltf, .glb, .obj, .ply, .3mf or .wrl)");
 }
 
 namespace {

@@ -1,5 +1,5 @@
 #pragma once
-// Reading textured meshes: glTF 2.0 (.gltf/.glb), OBJ + MTL, PLY and 3MF.
+// Reading textured meshes: glTF 2.0 (.gltf/.glb), OBJ + MTL, PLY, 3MF and VRML 2.0.
 #include <cstdint>
 #include <filesystem>
 #include <string>
@@ -9,7 +9,7 @@
 
 namespace unscatter {
 
-/// Loads a model by extension (.gltf, .glb, .obj, .ply, .3mf). A model past `limits` (more
+/// Loads a model by extension (.gltf, .glb, .obj, .ply, .3mf, .wrl). A model past `limits` (more
 /// triangles, a larger texture) is refused with an InputError naming the limit. Positions stay in
 /// model units (glTF node transforms applied; Scene::native_unit_mm set for glTF), UVs in glTF
 /// convention, textures decoded to linear RGB. Throws InputError naming the file and the problem
@@ -38,6 +38,13 @@ Scene load_ply(const std::filesystem::path& path, Diagnostics& diagnostics,
 /// size is checked before lib3mf parses it.
 Scene load_3mf(const std::filesystem::path& path, Diagnostics& diagnostics,
                const ModelLimits& limits = {});
+
+/// VRML 2.0 / VRML97 (.wrl): IndexedFaceSet geometry under Transform, Group, Anchor, Billboard,
+/// Collision, Switch and LOD, with DEF/USE; Material.diffuseColor, ImageTexture (PNG, JPEG)
+/// and Color per vertex or per face, all sRGB. Metres unless --units. Primitive geometry,
+/// Inline and prototype instances are skipped with a warning.
+Scene load_vrml(const std::filesystem::path& path, Diagnostics& diagnostics,
+                const ModelLimits& limits = {});
 
 /// Decodes an 8-bit or 16-bit image file (PNG, JPEG, ...) into a linear-RGB texture, treating
 /// the stored values as sRGB. Throws InputError naming the file when it cannot be read.

@@ -1,11 +1,13 @@
 #pragma once
-// Helpers shared by the mesh readers (mesh_io.cpp, mesh_gltf.cpp, mesh_obj.cpp); not part of
+// Helpers shared by the mesh readers (mesh_io.cpp and mesh_*.cpp); not part of
 // the public interface.
 #include <array>
 #include <cstdint>
 #include <filesystem>
 #include <string>
 #include <vector>
+
+#include <glm/vec3.hpp>
 
 #include "core/scene/scene.h"
 
@@ -34,6 +36,9 @@ void check_input_file(const std::filesystem::path& path);
 void check_triangle_limit(const std::filesystem::path& path, const std::string& element,
                           std::uint64_t current, std::uint64_t adding, const ModelLimits& limits);
 
+/// The whole file after check_input_file (the readers that parse from memory).
+std::string read_model_file(const std::filesystem::path& path);
+
 /// The extension of `path` in lower case, with its dot (".glb").
 std::string lower_extension(const std::filesystem::path& path);
 
@@ -47,5 +52,10 @@ const std::array<float, 256>& srgb8_table();
 /// triangles that have a textured material but no texture coordinates, so that they show the
 /// factor colour instead of whatever texel (0,0) holds. Returns the copy's index.
 int untextured_material(Scene& scene, int m, std::vector<int>& cache);
+
+/// Splits a simple polygon (given by its corner positions, in order) into triangles with the
+/// polygon's winding, by ear clipping in the plane of its Newell normal. Returns corner indices,
+/// three per triangle. Falls back to a fan where the polygon is too degenerate to clip.
+std::vector<size_t> triangulate(const std::vector<glm::dvec3>& corners);
 
 }  // namespace unscatter::mesh_detail

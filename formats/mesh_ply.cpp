@@ -291,15 +291,7 @@ int find_any(const Element& e, std::initializer_list<const char*> names) {
 
 Scene load_ply(const std::filesystem::path& path, Diagnostics& diagnostics,
                const ModelLimits& limits) {
-  check_input_file(path);
-  std::string bytes;
-  {
-    std::ifstream in(path, std::ios::binary);
-    std::ostringstream all;
-    all << in.rdbuf();
-    if (!in && !in.eof()) fail(path, "cannot read the file");
-    bytes = all.str();
-  }
+  const std::string bytes = read_model_file(path);
   const Header header = parse_header(path, bytes);
   BodyReader body(path, bytes, header);
 

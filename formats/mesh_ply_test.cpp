@@ -254,16 +254,7 @@ TEST(MeshIoPly, BadFilesNameFileElementAndProblem) {
   };
   for (const auto& c : cases) {
     write_file(dir.path / c.name, c.bytes);
-    Diagnostics diagnostics;
-    try {
-      load_mesh(dir.path / c.name, diagnostics);
-      ADD_FAILURE() << c.name << " loaded";
-    } catch (const InputError& e) {
-      const std::string what = e.what();
-      EXPECT_NE(what.find(c.name), std::string::npos) << what;
-      EXPECT_NE(what.find(c.expected), std::string::npos) << c.name << ": " << what;
-      EXPECT_EQ(what.find('\n'), std::string::npos) << what;
-    }
+    testing::expect_model_error(dir.path / c.name, c.expected);
   }
 }
 

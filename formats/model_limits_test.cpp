@@ -104,8 +104,7 @@ TEST(ModelLimits, PrintTakesTheLimitsAndLeavesNoOutputPastThem) {
                                        out.string() + "' --mode direct --max-triangles 3",
                                    &log),
             0);
-  EXPECT_NE(log.find("tetra.obj: shape 0 face 3: more than 3 triangles"), std::string::npos)
-      << log;
+  EXPECT_NE(log.find("tetra.obj: shape 0 face 3: more than 3 triangles"), std::string::npos) << log;
   EXPECT_FALSE(fs::exists(out));
   EXPECT_FALSE(fs::exists(out.string() + ".partial"));
   EXPECT_EQ(testing::run_unscatter("print '" + (dir.path / "tetra.obj").string() + "' --out '" +

@@ -112,6 +112,20 @@ JobSettings direct_settings() {
   return settings;
 }
 
+void expect_model_error(const std::filesystem::path& file, const std::string& expected) {
+  const std::string name = file.filename().string();
+  Diagnostics diagnostics;
+  try {
+    load_mesh(file, diagnostics);
+    ADD_FAILURE() << name << " loaded";
+  } catch (const InputError& e) {
+    const std::string what = e.what();
+    EXPECT_EQ(what.rfind(name + ": ", 0), 0u) << what;
+    EXPECT_NE(what.find(expected), std::string::npos) << name << ": " << what;
+    EXPECT_EQ(what.find('\n'), std::string::npos) << what;
+  }
+}
+
 void expect_loads_or_input_error(const std::filesystem::path& file, const std::string& bytes,
                                  const std::string& what) {
   write_file(file, bytes);

@@ -49,6 +49,10 @@ void write_file(const std::filesystem::path& path, const std::string& text);
 void expect_loads_or_input_error(const std::filesystem::path& file, const std::string& bytes,
                                  const std::string& what);
 
+/// Loads `file` as a model and expects a one-line InputError that starts with the file's name
+/// and contains `expected` (the element and the problem). For readers' bad-input cases.
+void expect_model_error(const std::filesystem::path& file, const std::string& expected);
+
 /// A shipped profile (e.g. "j750") as `print --profile` finds it, ready to print.
 PrinterProfile shipped_profile(const std::string& name);
 

@@ -22,6 +22,7 @@ add_library(unscatter_fuzz_io STATIC
   ${PROJECT_SOURCE_DIR}/formats/mesh_obj.cpp
   ${PROJECT_SOURCE_DIR}/formats/mesh_ply.cpp
   ${PROJECT_SOURCE_DIR}/formats/mesh_3mf.cpp
+  ${PROJECT_SOURCE_DIR}/formats/mesh_vrml.cpp
   ${PROJECT_SOURCE_DIR}/formats/png_image.cpp
   ${PROJECT_SOURCE_DIR}/formats/chart_json.cpp
   ${PROJECT_SOURCE_DIR}/formats/profile_json.cpp
@@ -42,11 +43,12 @@ target_link_libraries(unscatter_fuzz_io
           PkgConfig::ZIP PkgConfig::LIB3MF)
 target_link_options(unscatter_fuzz_io PUBLIC ${UNSCATTER_SANITIZERS})
 
-set(UNSCATTER_FUZZ_TARGETS obj gltf ply 3mf texture profile_json chart_json)
+set(UNSCATTER_FUZZ_TARGETS obj gltf ply 3mf vrml texture profile_json chart_json)
 foreach(name ${UNSCATTER_FUZZ_TARGETS})
-  if(name STREQUAL "ply" OR name STREQUAL "3mf")
+  if(name STREQUAL "ply" OR name STREQUAL "3mf" OR name STREQUAL "vrml")
     add_executable(fuzz_${name} fuzz_mesh_file.cpp)
-    target_compile_definitions(fuzz_${name} PRIVATE UNSCATTER_FUZZ_EXTENSION=".${name}")
+    string(REPLACE "vrml" "wrl" extension ${name})
+    target_compile_definitions(fuzz_${name} PRIVATE UNSCATTER_FUZZ_EXTENSION=".${extension}")
   else()
     add_executable(fuzz_${name} fuzz_${name}.cpp)
   endif()

@@ -1,13 +1,24 @@
 // One model format read by load_mesh from a file of extension UNSCATTER_FUZZ_EXTENSION (set
-// per target in CMakeLists.txt): ".ply" (ASCII and binary) or ".3mf" (zip + XML via lib3mf).
+// per target in CMakeLists.txt): ".ply" (ASCII and binary), ".3mf" (zip + XML via lib3mf) or
+// ".wrl" (VRML 2.0, with t.png beside it for ImageTexture).
 #include <cstdio>
 
 #include "core/common/error.h"
 #include "formats/mesh_io.h"
+#include "formats/png_image.h"
 #include "tests/fuzz/fuzz_input.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, size_t size) {
   using namespace unscatter;
+  static const bool texture_written = [] {
+    RgbImage image;
+    image.width = 2;
+    image.height = 1;
+    image.pixels = {255, 0, 0, 0, 0, 255};
+    write_png(fuzz::scratch_dir() / "t.png", image);
+    return true;
+  }();
+  (void)texture_written;
   const auto path = fuzz::write_input(std::string("fuzz") + UNSCATTER_FUZZ_EXTENSION, data, size);
   Diagnostics diagnostics;
   UNSCATTER_FUZZ_EXPECT_ERRORS_ONLY(load_mesh(path, diagnostics));

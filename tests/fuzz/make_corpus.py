@@ -169,13 +169,14 @@ def package(resources, build, unit="millimeter", texture=False):
              '3dmanufacturing/core/2015/02" xmlns:m="http://schemas.microsoft.com/3dmanufacturing/material/'
              '2015/02"><resources>%s</resources><build>%s</build></model>' % (unit, resources, build))
     out = io.BytesIO()
-    with zipfile.ZipFile(out, "w", zipfile.ZIP_DEFLATED) as z:
-        z.writestr("[Content_Types].xml", CONTENT_TYPES)
-        z.writestr("_rels/.rels", RELS)
-        z.writestr("3D/3dmodel.model", model)
-        if texture:
-            z.writestr("3D/_rels/3dmodel.model.rels", TEXTURE_RELS)
-            z.writestr("3D/Textures/t.png", RGB_2X2)
+    entries = [("[Content_Types].xml", CONTENT_TYPES), ("_rels/.rels", RELS), ("3D/3dmodel.model", model)]
+    if texture:
+        entries += [("3D/_rels/3dmodel.model.rels", TEXTURE_RELS), ("3D/Textures/t.png", RGB_2X2)]
+    with zipfile.ZipFile(out, "w") as z:
+        for name, data in entries:
+            # A fixed time stamp, so that the corpus is the same bytes every time it is made.
+            z.writestr(zipfile.ZipInfo(name, date_time=(2026, 1, 1, 0, 0, 0)), data,
+                       compress_type=zipfile.ZIP_DEFLATED)
     return out.getvalue()
 
 
@@ -210,6 +211,44 @@ def threemf_corpus():
         '<item objectid="2"/><item objectid="2" transform="1 0 0 0 1 0 0 0 1 0 0 100"/><item objectid="3"/>'))
 
 
+def vrml_corpus():
+    write("vrml", "textured_box.wrl", """#VRML V2.0 utf8
+# A textured box: Transform, DEF/USE, ImageTexture with repeat flags, texCoordIndex.
+DEF Box Transform { translation 0 0 0 rotation 0 1 0 0.5 scale 0.01 0.01 0.01 children [
+  Shape {
+    appearance Appearance { material Material { diffuseColor 0.8 0.7 0.6 }
+      texture ImageTexture { url [ "missing.png" "t.png" ] repeatS FALSE repeatT TRUE } }
+    geometry IndexedFaceSet {
+      coord DEF P Coordinate { point [ 0 0 0, 1 0 0, 1 1 0, 0 1 0, 0 0 1, 1 0 1, 1 1 1, 0 1 1 ] }
+      texCoord TextureCoordinate { point [ 0 0, 1 0, 1 1, 0 1 ] }
+      coordIndex [ 0 3 2 1 -1, 4 5 6 7 -1, 0 1 5 4 -1, 1 2 6 5 -1, 2 3 7 6 -1, 3 0 4 7 -1 ]
+      texCoordIndex [ 0 1 2 3 -1, 0 1 2 3 -1, 0 1 2 3 -1, 0 1 2 3 -1, 0 1 2 3 -1, 0 1 2 3 -1 ]
+    }
+  }
+] }
+Transform { translation 0.02 0 0 children USE Box }
+""")
+    write("vrml", "colours_switch_lod.wrl", """#VRML V2.0 utf8
+PROTO Unused [ field SFFloat x 1 eventIn SFBool go ] { Group { } }
+Switch { whichChoice 1 choice [ Box { } Shape {
+  geometry IndexedFaceSet {
+    coord Coordinate { point [ 0 0 0, 1 0 0, 0 1 0, 0 0 1 ] }
+    color Color { color [ 1 0 0, 0 1 0, 0 0 1, 1 1 1 ] }
+    colorIndex [ 0 1 2 -1 0 1 3 -1 0 3 2 -1 1 2 3 -1 ]
+    coordIndex [ 0 2 1 -1 0 1 3 -1 0 3 2 -1 1 2 3 -1 ]
+    ccw FALSE solid TRUE creaseAngle 0.5
+  } } ] }
+LOD { range [ 10 ] level [ Shape {
+  appearance Appearance { material Material { diffuseColor 0.2 0.4 0.6 } }
+  geometry IndexedFaceSet {
+    coord Coordinate { point [ 0 0 9, 4 0 9, 4 4 9, 2 1 9, 0 4 9 ] }
+    color Color { color [ 0.5 0.5 0.5 ] } colorPerVertex FALSE convex FALSE
+    coordIndex [ 0 1 2 3 4 ] } } Shape { geometry Sphere { } } ] }
+DEF S Script { field SFInt32 n 0x1F eventOut SFTime t url "javascript: function f() {}" }
+ROUTE S.t TO X.y
+""")
+
+
 def texture_corpus(scratch):
     write("texture", "rgb.png", RGB_2X2)
     write("texture", "grey.png", png(2, 1, [bytes([0, 200])], colour_type=0))
@@ -239,6 +278,7 @@ def main():
         gltf_corpus(unscatter, scratch)
         ply_corpus()
         threemf_corpus()
+        vrml_corpus()
         texture_corpus(scratch)
         profile_corpus()
     for folder in sorted(CORPUS.iterdir()):
