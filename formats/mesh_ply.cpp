@@ -121,16 +121,29 @@ struct Header {
   size_t body_offset = 0;  ///< first byte after "end_header\n"
 };
 
+/// Where a body value is, for messages: "element face 7 property vertex_indices (count)". Spelt
+/// out only when a message needs it; building it for every value would cost more than reading.
+struct Location {
+  const std::string& element;  ///< "element face"
+  std::uint64_t index = 0;
+  const std::string* property = nullptr;
+  const char* suffix = "";
+  std::string entry() const { return element + " " + std::to_string(index); }
+  std::string text() const {
+    return entry() + (property ? " property " + *property : std::string()) + suffix;
+  }
+};
+
 /// Reads values of the file's body one at a time, ASCII tokens or binary numbers.
 class BodyReader {
  public:
   BodyReader(const std::filesystem::path& path, const std::string& bytes, const Header& header)
       : path_(path), bytes_(bytes), format_(header.format), at_(header.body_offset) {}
 
-  double value(Type type, const std::string& where) {
+  double value(Type type, const Location& where) {
     if (format_ == Format::Ascii) return ascii_value(type, where);
     const size_t n = type_size(type);
-    if (at_ + n > bytes_.size()) fail(path_, where + ": the file ends early (truncated)");
+    if (at_ + n > bytes_.size()) fail(path_, where.text() + ": the file ends early (truncated)");
     unsigned char raw[8];
     std::memcpy(raw, bytes_.data() + at_, n);
     at_ += n;
@@ -168,19 +181,19 @@ class BodyReader {
     return v;
   }
 
-  double ascii_value(Type type, const std::string& where) {
+  double ascii_value(Type type, const Location& where) {
     while (at_ < bytes_.size() && std::isspace(static_cast<unsigned char>(bytes_[at_]))) ++at_;
-    if (at_ >= bytes_.size()) fail(path_, where + ": the file ends early (truncated)");
+    if (at_ >= bytes_.size()) fail(path_, where.text() + ": the file ends early (truncated)");
     const size_t start = at_;
     while (at_ < bytes_.size() && !std::isspace(static_cast<unsigned char>(bytes_[at_]))) ++at_;
     const std::string token = bytes_.substr(start, std::min<size_t>(at_ - start, 64));
     char* end = nullptr;
     const double v = std::strtod(token.c_str(), &end);
     if (token.empty() || end != token.c_str() + token.size())
-      fail(path_, where + ": '" + library_message(token) + "' is not a number");
+      fail(path_, where.text() + ": '" + library_message(token) + "' is not a number");
     const bool integral = type != Type::Float32 && type != Type::Float64;
     if (integral && v != std::floor(v))
-      fail(path_, where + ": '" + library_message(token) + "' is not an integer");
+      fail(path_, where.text() + ": '" + library_message(token) + "' is not an integer");
     return v;
   }
 
@@ -356,26 +369,26 @@ Scene load_ply(const std::filesystem::path& path, Diagnostics& diagnostics,
     std::vector<std::uint32_t> polygon;
     std::vector<glm::vec2> polygon_uvs;
     for (std::uint64_t i = 0; i < e.count; ++i) {
-      const std::string item = element + " " + std::to_string(i);
+      const Location item{element, i};
       polygon.clear();
       polygon_uvs.clear();
       values.assign(e.properties.size(), 0.0);
       for (size_t p = 0; p < e.properties.size(); ++p) {
         const Property& prop = e.properties[p];
-        const std::string where = item + " property " + prop.name;
+        const Location where{element, i, &prop.name};
         if (!prop.is_list) {
           values[p] = body.value(prop.type, where);
           continue;
         }
-        const double count = body.value(prop.count_type, where + " (count)");
+        const double count = body.value(prop.count_type, {element, i, &prop.name, " (count)"});
         if (count < 0.0 || count > double(kMaxPolygonCorners))
-          fail(path, where + ": " + std::to_string(std::llround(count)) + " entries (at most " +
-                         std::to_string(kMaxPolygonCorners) + ")");
+          fail(path, where.text() + ": " + std::to_string(std::llround(count)) +
+                         " entries (at most " + std::to_string(kMaxPolygonCorners) + ")");
         for (int k = 0; k < int(count); ++k) {
           const double value = body.value(prop.type, where);
           if (int(p) == indices) {
             if (value < 0.0 || value >= double(scene.positions.size()))
-              fail(path, item + ": vertex index " + std::to_string(std::llround(value)) +
+              fail(path, item.entry() + ": vertex index " + std::to_string(std::llround(value)) +
                              " out of range (" + std::to_string(scene.positions.size()) +
                              " vertices" + (have_vertices ? "" : " read before this face") + ")");
             polygon.push_back(std::uint32_t(value));
@@ -391,7 +404,7 @@ Scene load_ply(const std::filesystem::path& path, Diagnostics& diagnostics,
         const auto position =
             glm::vec3(float(values[size_t(x)]), float(values[size_t(y)]), float(values[size_t(z)]));
         if (!std::isfinite(position.x) || !std::isfinite(position.y) || !std::isfinite(position.z))
-          fail(path, item + ": position is not finite");
+          fail(path, item.entry() + ": position is not finite");
         scene.positions.push_back(position);
         if (nx >= 0) {
           auto n = glm::vec3(float(values[size_t(nx)]), float(values[size_t(ny)]),
@@ -425,7 +438,9 @@ Scene load_ply(const std::filesystem::path& path, Diagnostics& diagnostics,
           continue;
         }
         const bool with_uvs = texcoords >= 0 && polygon_uvs.size() == polygon.size();
-        check_triangle_limit(path, item, scene.triangles.size(), polygon.size() - 2, limits);
+        if (scene.triangles.size() + polygon.size() - 2 > limits.max_triangles)
+          check_triangle_limit(path, item.entry(), scene.triangles.size(), polygon.size() - 2,
+                               limits);
         for (size_t k = 1; k + 1 < polygon.size(); ++k) {
           scene.triangles.push_back({polygon[0], polygon[k], polygon[k + 1]});
           if (with_uvs) {
