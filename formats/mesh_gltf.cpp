@@ -244,6 +244,14 @@ class GltfReader {
     }
     if (!ok) {
       if (err.empty()) err = "unknown error";
+      // A missing external buffer: name the path it was looked for at, which tinygltf does not.
+      const std::string not_found = "File not found : ";
+      if (err.rfind(not_found, 0) == 0) {
+        std::string name = err.substr(not_found.size());
+        name = name.substr(0, name.find('\n'));
+        fail(path_, "buffer file '" + library_message(name) + "' not found (" +
+                        (path_.parent_path() / name).string() + ")");
+      }
       fail(path_, std::string(binary ? "truncated or corrupt glTF binary: "
                                      : "truncated or corrupt glTF: ") +
                       library_message(err));

@@ -491,6 +491,20 @@ TEST(MeshIoGltf, AccessorBeyondBufferViewIsAnError) {
   EXPECT_TRUE(contains(message, "POSITION")) << message;
 }
 
+// A missing external buffer is an error that names the full path it was looked for at.
+TEST(MeshIoGltf, MissingBufferNamesThePathLookedAt) {
+  TempDir dir;
+  write_file(dir.path / "m.gltf",
+             R"({"asset": {"version": "2.0"}, "buffers": [{"byteLength": 48, "uri": "gone.bin"}],
+                 "bufferViews": [{"buffer": 0, "byteLength": 48}],
+                 "accessors": [{"bufferView": 0, "componentType": 5126, "count": 4,
+                                "type": "VEC3", "min": [0, 0, 0], "max": [1, 1, 1]}],
+                 "meshes": [{"primitives": [{"attributes": {"POSITION": 0}}]}],
+                 "nodes": [{"mesh": 0}], "scenes": [{"nodes": [0]}], "scene": 0})");
+  testing::expect_model_error(dir.path / "m.gltf", "buffer file 'gone.bin' not found (" +
+                                                       (dir.path / "gone.bin").string() + ")");
+}
+
 TEST(MeshIoGltf, MissingExternalImageWarnsAndUsesFactor) {
   TempDir dir;
   QuadGltf g;
