@@ -58,7 +58,8 @@ extern "C" void relay_progress(void* user, const char* stage, int percent) {
 
 extern "C" void relay_message(void* user, const char* message) {
   static_cast<CliProgress*>(user)->clear_line();
-  std::fprintf(stderr, "%s\n", message);
+  // The driver's messages are warnings without a prefix; the host adds the one prefix.
+  std::fprintf(stderr, "warning: %s\n", message);
 }
 
 // Turns a status into the host's exit code and one-line message.
@@ -79,7 +80,8 @@ int report_failure(unscatter_status status, const unscatter_driver_v1& driver, c
 
 CLI::App* add_print_command(CLI::App& app, PrintArgs& args) {
   CLI::App* print = app.add_subcommand("print", "Turn a textured mesh into a printer slice stack");
-  print->add_option("model", args.model, "Model file (.glb, .gltf, .obj, .ply, .3mf, .wrl)")->required();
+  print->add_option("model", args.model, "Model file (.glb, .gltf, .obj, .ply, .3mf, .wrl)")
+      ->required();
   print->add_option("--profile", args.profile, "Printer profile name or JSON path")
       ->capture_default_str();
   print->add_option("--out", args.out, "Job folder to write")->required();

@@ -160,7 +160,7 @@ void PrintJob::run(Interrupter& interrupter) {
     if (fs::exists(out_, ec) && !force_)
       throw OutputError(out_.string() + ": already exists (use --force to replace it)");
     if (fs::exists(partial, ec)) {
-      diagnostics_.warn("warning: removing the unfinished job folder " + partial.string() +
+      diagnostics_.warn("removing the unfinished job folder " + partial.string() +
                         " (use --resume to continue it)");
       fs::remove_all(partial, ec);
     }
@@ -314,7 +314,7 @@ PrintJobResult PrintJob::export_to(const std::string& format_id, const fs::path&
   std::error_code ec;
   const bool ours = checkpointing_ && partial == partial_path(out_);
   if (!ours && fs::exists(partial)) {
-    diagnostics_.warn("warning: removing the unfinished job folder " + partial.string());
+    diagnostics_.warn("removing the unfinished job folder " + partial.string());
     fs::remove_all(partial, ec);
   }
   fs::create_directories(partial, ec);

@@ -212,7 +212,7 @@ class GltfReader {
 
  private:
   void warn(const std::string& message) {
-    diagnostics_.warn("warning: " + file_label(path_) + ": " + one_line(message));
+    diagnostics_.warn(file_label(path_) + ": " + one_line(message));
   }
   [[noreturn]] void fail_at(const std::string& element, const std::string& problem) {
     fail(path_, element + ": " + problem);

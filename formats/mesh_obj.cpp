@@ -141,7 +141,7 @@ class ObjReader {
 
  private:
   void warn(const std::string& message) {
-    diagnostics_.warn("warning: " + file_label(path_) + ": " + one_line(message));
+    diagnostics_.warn(file_label(path_) + ": " + one_line(message));
   }
 
   /// Passes tinyobjloader's own messages on, except those that restate what the missing

@@ -444,6 +444,33 @@ TEST(DirectPrint, OpenMeshIsRefusedWithTheNumberOfOpenEdges) {
   expect_refused("print '" + obj.string() + "' --up z", dir.path / "out", "4 open edges");
 }
 
+// An open mesh printed anyway: every warning line, from print and from preview, carries one
+// "warning:" prefix (the readers' and the job's messages have none; the host adds it).
+TEST(DirectPrint, WarningsCarryOnePrefix) {
+  testing::TempDir dir;
+  const fs::path obj = dir.path / "open.obj";
+  std::ofstream(obj) << "mtllib gone.mtl\nv 0 0 0\nv 4 0 0\nv 0 4 0\nv 0 0 4\n"
+                        "f 1 2 3\nf 1 2 4\nf 1 4 3\n";  // one face missing
+  for (const std::string& command :
+       {"print '" + obj.string() + "' --mode direct --allow-open --quiet --out '" +
+            (dir.path / "out").string() + "'",
+        "preview '" + obj.string() + "' --allow-open --quiet --width 8 --paths 2 --out '" +
+            (dir.path / "p.png").string() + "'"}) {
+    std::string log;
+    ASSERT_EQ(testing::run_unscatter(command, &log), 0) << log;
+    int warnings = 0;
+    std::istringstream lines(log);
+    for (std::string line; std::getline(lines, line);) {
+      if (line.find("warning") == std::string::npos) continue;
+      ++warnings;
+      EXPECT_EQ(line.rfind("warning: ", 0), 0u) << line;
+      EXPECT_NE(line.find("open.obj: "), std::string::npos) << line;
+      EXPECT_EQ(line.find("warning:", 1), std::string::npos) << line;
+    }
+    EXPECT_GE(warnings, 2) << log;  // the missing .mtl and the open edges
+  }
+}
+
 TEST(DirectPrint, ObjectLargerThanTheTrayIsRefused) {
   UNSCATTER_SHARED_DATA(data);
   testing::TempDir dir;

@@ -64,15 +64,13 @@ JobState prepare_job(Scene scene, const PrinterProfile& profile, const JobSettin
                                 ": mesh is not closed: " + std::to_string(job.welded.open_edges) +
                                 " open edges after welding coincident vertices";
     if (!settings.allow_open) throw InputError(problem + " (use --allow-open to print anyway)");
-    diagnostics.warn("warning: " + problem + "; printing anyway (--allow-open)");
+    diagnostics.warn(problem + "; printing anyway (--allow-open)");
   }
   if (job.welded.nonmanifold_edges > 0)
-    diagnostics.warn("warning: " + placed.source_path + ": " +
-                     std::to_string(job.welded.nonmanifold_edges) +
+    diagnostics.warn(placed.source_path + ": " + std::to_string(job.welded.nonmanifold_edges) +
                      " non-manifold edges (used by more than two triangles)");
   if (orient_outward(placed, job.welded))
-    diagnostics.warn("warning: " + placed.source_path +
-                     ": triangles or normals faced inwards; flipped them");
+    diagnostics.warn(placed.source_path + ": triangles or normals faced inwards; flipped them");
   interrupter.end();
 
   const glm::dvec3 with_coat = job.object_size_mm + glm::dvec3(2.0 * profile.clear_coat_mm);

@@ -75,7 +75,7 @@ typedef struct unscatter_job_settings {
   int32_t threads;                 /* 0: all cores */
   int32_t allow_open;              /* non-zero: print meshes that are not closed */
   const char* command_line;        /* recorded in the manifest; may be NULL */
-  unscatter_message_fn on_message; /* warnings; may be NULL */
+  unscatter_message_fn on_message; /* warnings, one line each, no "warning:" prefix; may be NULL */
   void* message_user;
   /* Compensation (fields a host built against an older header lacks: its struct_size ends
    * before them, and the driver then uses the defaults). Zero: the default. */
