@@ -29,8 +29,9 @@ namespace {
 
 // The options of a model job, the same on `preview` and `predict`.
 void add_model_job_options(CLI::App* sub, ModelJobArgs& job) {
-  sub->add_option("input", job.input,
-                  "Model file (.glb, .gltf, .obj, .ply, .3mf, .wrl) or a job folder written by `print`")
+  sub->add_option(
+         "input", job.input,
+         "Model file (.glb, .gltf, .obj, .ply, .3mf, .wrl) or a job folder written by `print`")
       ->required();
   sub->add_option("--profile", job.profile,
                   "Printer profile name or JSON path (default: the job's, else j750)");

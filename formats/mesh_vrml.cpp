@@ -26,7 +26,6 @@
 #include <set>
 #include <sstream>
 #include <string>
-#include <unordered_map>
 #include <vector>
 
 #include "core/common/error.h"
@@ -443,7 +442,7 @@ class SceneBuilder {
     } else if (type == "Shape") {
       shape(n, m);
     } else if (type == "Inline" || prototypes_.count(type) || is_skipped_geometry(type)) {
-      skipped_.insert(type == "Inline" ? "Inline" : type);
+      skipped_.insert(type);
     }
     // Everything else (viewpoints, lights, sensors, interpolators, backgrounds) does not print.
   }

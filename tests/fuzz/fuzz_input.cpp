@@ -6,6 +6,8 @@
 #include <cstdlib>
 #include <fstream>
 
+#include "formats/png_image.h"
+
 namespace unscatter::fuzz {
 
 const std::filesystem::path& scratch_dir() {
@@ -32,6 +34,18 @@ std::filesystem::path write_input(const std::string& name, const std::uint8_t* d
   std::ofstream out(path, std::ios::binary | std::ios::trunc);
   out.write(reinterpret_cast<const char*>(data), std::streamsize(size));
   return path;
+}
+
+void write_scratch_texture() {
+  static const bool written = [] {
+    RgbImage image;
+    image.width = 2;
+    image.height = 2;
+    image.pixels = {255, 0, 0, 0, 255, 0, 0, 0, 255, 255, 255, 255};
+    write_png(scratch_dir() / "t.png", image);
+    return true;
+  }();
+  (void)written;
 }
 
 void write_text(const std::string& name, const std::string& text) {

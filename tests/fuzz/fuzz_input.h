@@ -19,6 +19,10 @@ const std::filesystem::path& scratch_dir();
 /// Writes `size` bytes at `data` to scratch_dir() / name and returns the path.
 std::filesystem::path write_input(const std::string& name, const std::uint8_t* data, size_t size);
 
+/// Writes a small valid 2 x 2 PNG as scratch_dir() / "t.png" (once per process), for the
+/// inputs that name a texture beside the model.
+void write_scratch_texture();
+
 /// Writes `text` to scratch_dir() / name.
 void write_text(const std::string& name, const std::string& text);
 

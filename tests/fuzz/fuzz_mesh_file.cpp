@@ -5,20 +5,11 @@
 
 #include "core/common/error.h"
 #include "formats/mesh_io.h"
-#include "formats/png_image.h"
 #include "tests/fuzz/fuzz_input.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, size_t size) {
   using namespace unscatter;
-  static const bool texture_written = [] {
-    RgbImage image;
-    image.width = 2;
-    image.height = 1;
-    image.pixels = {255, 0, 0, 0, 0, 255};
-    write_png(fuzz::scratch_dir() / "t.png", image);
-    return true;
-  }();
-  (void)texture_written;
+  fuzz::write_scratch_texture();
   const auto path = fuzz::write_input(std::string("fuzz") + UNSCATTER_FUZZ_EXTENSION, data, size);
   Diagnostics diagnostics;
   UNSCATTER_FUZZ_EXPECT_ERRORS_ONLY(load_mesh(path, diagnostics));
