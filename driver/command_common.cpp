@@ -74,6 +74,9 @@ void add_model_limit_options(CLI::App* command, ModelLimits& limits) {
                    "Refuse a texture with more pixels (width x height), before decoding it")
       ->capture_default_str()
       ->check(CLI::PositiveNumber);
+  command->add_flag("--allow-missing-textures", limits.allow_missing_textures,
+                    "Print a model whose texture is missing or cannot be decoded, in its "
+                    "material's colour, instead of refusing it");
 }
 
 }  // namespace unscatter

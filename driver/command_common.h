@@ -34,7 +34,8 @@ unscatter_up_axis parse_up(const std::string& up);
 /// Millimetres per model unit for --units mm|cm|m|in; throws InputError otherwise.
 double unit_to_mm(const std::string& unit);
 
-/// Adds --max-triangles and --max-texture-pixels (the readers' ModelLimits) to `command`.
+/// Adds --max-triangles, --max-texture-pixels and --allow-missing-textures (the readers'
+/// ModelLimits) to `command`.
 void add_model_limit_options(CLI::App* command, ModelLimits& limits);
 
 /// From now on Ctrl-C raises the cancel flag instead of ending the process.

@@ -37,6 +37,15 @@ JobSettings job_settings_from_abi(const unscatter_job_settings& s) {
     if (s.max_triangles > 0) settings.model_limits.max_triangles = s.max_triangles;
     if (s.max_texture_pixels > 0) settings.model_limits.max_texture_pixels = s.max_texture_pixels;
   }
+  if (s.struct_size >=
+      offsetof(unscatter_job_settings, allow_missing_textures) + sizeof s.allow_missing_textures) {
+    if (s.sheet_mm < 0.0) settings.sheet_mm = 0.0;
+    if (s.sheet_mm > 0.0) {
+      if (!(s.sheet_mm <= 50.0)) throw InputError("--sheet-mm: must be at most 50");
+      settings.sheet_mm = s.sheet_mm;
+    }
+    settings.model_limits.allow_missing_textures = s.allow_missing_textures != 0;
+  }
   if (s.struct_size >= offsetof(unscatter_job_settings, report) + sizeof s.report) {
     if (s.converged_de < 0.0) settings.refine.converged_delta_e = 0.0;
     if (s.converged_de > 0.0) settings.refine.converged_delta_e = s.converged_de;

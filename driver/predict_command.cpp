@@ -41,7 +41,12 @@ void add_model_job_options(CLI::App* sub, ModelJobArgs& job) {
                   "Scale uniformly: longest side in mm (default for a job folder: its object "
                   "size)");
   sub->add_option("--up", job.up, "Model axis that points up: x, y, z")->capture_default_str();
-  sub->add_flag("--allow-open", job.allow_open, "Accept meshes that are not closed");
+  sub->add_flag("--allow-open", job.allow_open, "Close holes however wide");
+  sub->add_option("--sheet-mm", job.sheet_mm,
+                  "Thickness open sheets print at (0: leave them out; default for a job folder: "
+                  "its own)")
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, 50.0));
   add_model_limit_options(sub, job.limits);
   sub->add_option("--threads", job.threads, "Worker threads (0: all cores)")
       ->capture_default_str()
@@ -80,7 +85,8 @@ PredictableJob prepare_predictable_job(ModelJobArgs args, Interrupter& interrupt
       if (recorded.is_relative() && !std::filesystem::exists(recorded) &&
           std::filesystem::exists(std::filesystem::path(args.input).parent_path() / recorded))
         model = std::filesystem::path(args.input).parent_path() / recorded;
-      if (!(args.size_mm > 0.0)) {
+      const bool size_from_manifest = !(args.size_mm > 0.0);
+      if (size_from_manifest) {
         const auto object = manifest.at("dimensions_mm").at("object");
         args.size_mm = std::max(
             {object.at(0).get<double>(), object.at(1).get<double>(), object.at(2).get<double>()});
@@ -96,7 +102,17 @@ PredictableJob prepare_predictable_job(ModelJobArgs args, Interrupter& interrupt
         if (args.limits.max_texture_pixels == defaults.max_texture_pixels)
           args.limits.max_texture_pixels =
               limits_json.at("max_texture_pixels").get<std::uint64_t>();
+        if (!args.limits.allow_missing_textures)
+          args.limits.allow_missing_textures = limits_json.value("allow_missing_textures", false);
       }
+      // Its sheet thickness, unless given again; the recorded object size includes the sheets'
+      // growth, which the model's own size does not.
+      if (manifest.contains("settings") && manifest["settings"].contains("sheet_mm") &&
+          args.sheet_mm == kDefaultSheetMm)
+        args.sheet_mm = manifest["settings"]["sheet_mm"].get<double>();
+      if (manifest.contains("repair") && manifest["repair"].value("sheet_triangles", 0) > 0 &&
+          manifest["repair"].value("sheet_mm", 0.0) > 0.0 && size_from_manifest)
+        args.size_mm -= manifest["repair"]["sheet_mm"].get<double>();
       // The placement the job was printed with, so the same object is rebuilt.
       if (manifest.contains("settings") && manifest["settings"].contains("placement")) {
         const auto& placement = manifest["settings"]["placement"];
@@ -133,6 +149,8 @@ PredictableJob prepare_predictable_job(ModelJobArgs args, Interrupter& interrupt
   abi.size_mm = args.size_mm;
   abi.up = parse_up(args.up);
   abi.allow_open = args.allow_open ? 1 : 0;
+  abi.sheet_mm = args.sheet_mm > 0.0 ? args.sheet_mm : -1.0;
+  abi.allow_missing_textures = args.limits.allow_missing_textures ? 1 : 0;
   abi.max_triangles = args.limits.max_triangles;
   abi.max_texture_pixels = args.limits.max_texture_pixels;
   const JobSettings settings = job_settings_from_abi(abi);

@@ -9,6 +9,7 @@
 
 #include "core/predict/preview.h"
 #include "core/predict/surface_prediction.h"
+#include "core/scene/scene.h"
 
 namespace CLI {
 class App;
@@ -24,6 +25,7 @@ struct ModelJobArgs {
   double size_mm = 0.0;
   std::string up = "y";
   bool allow_open = false;
+  double sheet_mm = kDefaultSheetMm;
   ModelLimits limits;
   int threads = 0;
   bool quiet = false;

@@ -138,7 +138,15 @@ CLI::App* add_print_command(CLI::App& app, PrintArgs& args) {
   print->add_option("--threads", args.threads, "Worker threads (0: all cores)")
       ->capture_default_str();
   print->add_flag("--force", args.force, "Replace an existing job folder");
-  print->add_flag("--allow-open", args.allow_open, "Print meshes that are not closed");
+  print->add_flag("--allow-open", args.allow_open,
+                  "Close holes however wide (meshes that are not closed are repaired; holes wider "
+                  "than half the model are refused without this)");
+  print
+      ->add_option("--sheet-mm", args.sheet_mm,
+                   "Thickness open sheets of zero thickness print at, texture on both faces "
+                   "(0: leave them out)")
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, 50.0));
   add_model_limit_options(print, args.limits);
   print->add_flag("--quiet", args.quiet, "No progress output");
   print->add_option("--format", args.format, "Output format (see `unscatter formats`)")
@@ -188,6 +196,8 @@ int run_print(const PrintArgs& args, const std::string& command_line) {
   settings.force = args.force ? 1 : 0;
   settings.threads = args.threads;
   settings.allow_open = args.allow_open ? 1 : 0;
+  settings.sheet_mm = args.sheet_mm > 0.0 ? args.sheet_mm : -1.0;
+  settings.allow_missing_textures = args.limits.allow_missing_textures ? 1 : 0;
   settings.max_triangles = args.limits.max_triangles;
   settings.max_texture_pixels = args.limits.max_texture_pixels;
   settings.command_line = command_line.c_str();

@@ -254,9 +254,11 @@ nlohmann::json settings_json(const JobSettings& s) {
   return {{"mode", mode_name(s.mode)},
           {"placement", placement},
           {"allow_open", s.allow_open},
+          {"sheet_mm", s.sheet_mm},
           {"model_limits",
            {{"max_triangles", s.model_limits.max_triangles},
-            {"max_texture_pixels", s.model_limits.max_texture_pixels}}},
+            {"max_texture_pixels", s.model_limits.max_texture_pixels},
+            {"allow_missing_textures", s.model_limits.allow_missing_textures}}},
           {"seed", s.seed},
           {"direct_shell_mm", s.direct_shell_mm},
           {"compensation_depth_mm", s.compensation_depth_mm},
@@ -361,6 +363,17 @@ PrintJobResult PrintJob::export_to(const std::string& format_id, const fs::path&
   manifest["seed"] = settings_.seed;
   manifest["settings"] = settings_json(settings_);
   if (job.has(kStepRefined)) manifest["refine"] = refine_json();
+  if (job.repair.needed) {
+    const MeshRepair& r = job.repair;
+    manifest["repair"] = {{"summary", r.summary()},
+                          {"open_edges", job.welded.open_edges},
+                          {"pieces", r.pieces},
+                          {"holes_closed", r.hole_loops},
+                          {"widest_hole_mm", 2.0 * r.widest_hole_mm},
+                          {"internal_triangles", r.internal_triangles},
+                          {"sheet_triangles", r.sheet_triangles},
+                          {"sheet_mm", r.sheet_mm}};
+  }
   const glm::dvec3 with_coat = job.object_size_mm + glm::dvec3(2.0 * profile_.clear_coat_mm);
   manifest["dimensions_mm"] = {{"object", vec_json(job.object_size_mm)},
                                {"with_clear_coat", vec_json(with_coat)}};

@@ -386,8 +386,9 @@ class Reader {
     return {r, g, b};
   }
 
-  // Scene texture for 3MF texture resource `id`, decoded on first use; -1 (and a warning) when
-  // its image cannot be decoded, so the triangles show white.
+  // Scene texture for 3MF texture resource `id`, decoded on first use. An image that cannot be
+  // decoded is an error, or with --allow-missing-textures a warning and -1: the triangles
+  // show white.
   int texture_for(DWORD id, const std::string& where) {
     const auto known = texture_of_resource_.find(id);
     if (known != texture_of_resource_.end()) return known->second;
@@ -423,7 +424,11 @@ class Reader {
       scene_.textures.push_back(std::move(decoded));
       result = int(scene_.textures.size()) - 1;
     } catch (const InputError& error) {
-      diagnostics_.warn(std::string(error.what()) + "; printing its triangles white");
+      // Errors name the file first, as every reader's do; the image's own name may not.
+      std::string problem = error.what();
+      if (problem.rfind(file_label(path_) + ": ", 0) != 0)
+        problem = file_label(path_) + ": " + problem;
+      diagnostics_.warn(unusable_texture(problem, limits_, "printing its triangles white"));
     }
     texture_of_resource_[id] = result;
     return result;

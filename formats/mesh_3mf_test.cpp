@@ -290,7 +290,8 @@ TEST(MeshIo3mf, BadPackagesNameFileElementAndProblem) {
               "<item objectid=\"1\"/>");
   cases.push_back({"empty.3mf", "no triangles"});
   for (const Case& c : cases) testing::expect_model_error(dir.path / c.name, c.expected);
-  // A damaged texture is a warning and white triangles, like the other readers' images.
+  // A damaged texture is an error naming it, like the other readers' images; with
+  // --allow-missing-textures a warning and white triangles.
   write_package(
       dir.path / "texture.3mf",
       {{"[Content_Types].xml", kContentTypes},
@@ -311,8 +312,12 @@ TEST(MeshIo3mf, BadPackagesNameFileElementAndProblem) {
                     "<m:tex2coord u=\"0\" v=\"0\"/></m:texture2dgroup><object id=\"1\" "
                     "type=\"model\" pid=\"6\" pindex=\"0\">") +
             kTetraMesh + "</object></resources><build><item objectid=\"1\"/></build></model>"}});
+  testing::expect_model_error(dir.path / "texture.3mf",
+                              "texture.3mf#/3D/Textures/t.png: cannot decode image");
   Diagnostics diagnostics;
-  const Scene scene = load_mesh(dir.path / "texture.3mf", diagnostics);
+  ModelLimits allow;
+  allow.allow_missing_textures = true;
+  const Scene scene = load_mesh(dir.path / "texture.3mf", diagnostics, allow);
   EXPECT_TRUE(scene.textures.empty());
   ASSERT_FALSE(diagnostics.warnings().empty());
   EXPECT_NE(diagnostics.warnings()[0].find("texture.3mf#/3D/Textures/t.png: cannot decode image"),

@@ -440,11 +440,17 @@ class GltfReader {
 
   // ---- materials and textures --------------------------------------------------------
 
+  /// A texture that cannot be used: an error unless --allow-missing-textures.
+  void texture_problem(const std::string& problem) {
+    diagnostics_.warn(unusable_texture(file_label(path_) + ": " + one_line(problem), limits_,
+                                       "using the base colour factor"));
+  }
+
   /// Scene texture index for glTF texture `index`, -1 when it has no usable image (warned
   /// about once).
   int scene_texture(int index) {
     if (index < 0 || size_t(index) >= model_.textures.size()) {
-      warn("texture " + std::to_string(index) + " does not exist; using the base colour factor");
+      texture_problem("texture " + std::to_string(index) + " does not exist");
       return -1;
     }
     int& cached = texture_cache_[size_t(index)];
@@ -453,7 +459,7 @@ class GltfReader {
     const tinygltf::Texture& gltf_texture = model_.textures[size_t(index)];
     const std::string element = "texture " + std::to_string(index);
     if (gltf_texture.source < 0 || size_t(gltf_texture.source) >= model_.images.size()) {
-      warn(element + " has no image in a supported format; using the base colour factor");
+      texture_problem(element + " has no image in a supported format");
       return cached;
     }
     const int image_index = gltf_texture.source;
@@ -464,13 +470,12 @@ class GltfReader {
     if (image.image.empty()) {
       const auto failure = image_context_.failures.find(image_index);
       if (failure != image_context_.failures.end())
-        warn(element + ": " + name + " cannot be decoded (" + failure->second +
-             "); using the base colour factor");
+        texture_problem(element + ": " + name + " cannot be decoded (" + failure->second + ")");
       else if (external)
-        warn(element + ": image " + name + " not found (" +
-             (path_.parent_path() / image.uri).string() + "); using the base colour factor");
+        texture_problem(element + ": image " + name + " not found (" +
+                        (path_.parent_path() / image.uri).string() + ")");
       else
-        warn(element + ": " + name + " has no data; using the base colour factor");
+        texture_problem(element + ": " + name + " has no data");
       return cached;
     }
     Texture texture;
@@ -498,6 +503,15 @@ class GltfReader {
       const size_t i = t * size_t(channels);
       texture.texels[t] =
           channels >= 3 ? glm::vec3(value(i), value(i + 1), value(i + 2)) : glm::vec3(value(i));
+    }
+    if (channels == 2 || channels == 4) {  // alpha is linear coverage, not sRGB
+      texture.alpha.resize(texture.texels.size());
+      for (size_t t = 0; t < texture.alpha.size(); ++t) {
+        const size_t i = t * size_t(channels) + size_t(channels - 1);
+        uint16_t v = image.image[i];
+        if (bytes == 2) std::memcpy(&v, &image.image[2 * i], 2);
+        texture.alpha[t] = float(v) / (bytes == 2 ? 65535.0f : 255.0f);
+      }
     }
     if (gltf_texture.sampler >= 0 && size_t(gltf_texture.sampler) < model_.samplers.size()) {
       auto wrap = [](int mode) {
@@ -570,6 +584,14 @@ class GltfReader {
         if (!std::isfinite(x)) fail_at(element, "baseColorFactor is not finite");
         material.base_color_factor[c] = float(std::clamp(x, 0.0, 1.0));
       }
+    }
+    if (m.alphaMode == "MASK") {
+      if (!std::isfinite(m.alphaCutoff)) fail_at(element, "alphaCutoff is not finite");
+      material.alpha_cutoff = float(std::clamp(m.alphaCutoff, 0.0, 1.0));
+      if (f.size() >= 4 && std::isfinite(f[3]))
+        material.base_alpha = float(std::clamp(f[3], 0.0, 1.0));
+    } else if (m.alphaMode == "BLEND") {
+      warn(element + ": alphaMode BLEND is printed opaque (a print has no partial coverage)");
     }
     const tinygltf::TextureInfo& info = m.pbrMetallicRoughness.baseColorTexture;
     if (info.index >= 0) {

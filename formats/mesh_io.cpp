@@ -68,6 +68,14 @@ void fail(const std::filesystem::path& path, const std::string& problem) {
   throw InputError(file_label(path) + ": " + one_line(problem));
 }
 
+std::string unusable_texture(const std::string& labelled_problem, const ModelLimits& limits,
+                             const std::string& fallback) {
+  if (!limits.allow_missing_textures)
+    throw InputError(one_line(labelled_problem) +
+                     " (use --allow-missing-textures to print without it)");
+  return one_line(labelled_problem) + "; " + fallback + " (--allow-missing-textures)";
+}
+
 void check_input_file(const std::filesystem::path& path) {
   std::error_code ec;
   const auto status = std::filesystem::status(path, ec);

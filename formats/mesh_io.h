@@ -13,8 +13,10 @@ namespace unscatter {
 /// triangles, a larger texture) is refused with an InputError naming the limit. Positions stay in
 /// model units (glTF node transforms applied; Scene::native_unit_mm set for glTF), UVs in glTF
 /// convention, textures decoded to linear RGB. Throws InputError naming the file and the problem
-/// for an unreadable, truncated or empty file or one without triangles; warns through `diagnostics`
-/// about recoverable problems (missing .mtl or image: falls back to Kd / white).
+/// for an unreadable, truncated or empty file or one without triangles, and for a texture that is
+/// missing or cannot be decoded unless `limits.allow_missing_textures`; warns through
+/// `diagnostics` about recoverable problems (a missing .mtl: white; with that flag, a missing
+/// image: the material's colour).
 Scene load_mesh(const std::filesystem::path& path, Diagnostics& diagnostics,
                 const ModelLimits& limits = {});
 

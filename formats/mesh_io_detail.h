@@ -36,6 +36,13 @@ void check_input_file(const std::filesystem::path& path);
 void check_triangle_limit(const std::filesystem::path& path, const std::string& element,
                           std::uint64_t current, std::uint64_t adding, const ModelLimits& limits);
 
+/// A texture the model names that cannot be used (missing, undecodable, too large), given as
+/// "<file>: <problem>". Throws it as an InputError, with the option that would print anyway,
+/// unless `limits.allow_missing_textures`; then returns the warning to give: the problem and
+/// what the triangles show instead (`fallback`, e.g. "using white").
+std::string unusable_texture(const std::string& labelled_problem, const ModelLimits& limits,
+                             const std::string& fallback);
+
 /// The whole file after check_input_file (the readers that parse from memory).
 std::string read_model_file(const std::filesystem::path& path);
 

@@ -505,7 +505,7 @@ TEST(MeshIoGltf, MissingBufferNamesThePathLookedAt) {
                                                        (dir.path / "gone.bin").string() + ")");
 }
 
-TEST(MeshIoGltf, MissingExternalImageWarnsAndUsesFactor) {
+TEST(MeshIoGltf, MissingExternalImageIsAnErrorUnlessAllowedThenUsesFactor) {
   TempDir dir;
   QuadGltf g;
   g.material =
@@ -513,13 +513,42 @@ TEST(MeshIoGltf, MissingExternalImageWarnsAndUsesFactor) {
   g.extra_top_level = R"(, "textures": [{"source": 0}], "images": [{"uri": "missing_image.png"}])";
   const fs::path file = dir.path / "noimage.gltf";
   write_file(file, g.json());
+  testing::expect_model_error(file, "texture 0: image 'missing_image.png' not found (" +
+                                        (dir.path / "missing_image.png").string() + ")");
   Diagnostics diagnostics;
-  const Scene s = load_gltf(file, diagnostics);
+  ModelLimits allow;
+  allow.allow_missing_textures = true;
+  const Scene s = load_gltf(file, diagnostics, allow);
   ASSERT_EQ(diagnostics.warnings().size(), 1u);
   EXPECT_TRUE(contains(diagnostics.warnings()[0], "missing_image.png"))
       << diagnostics.warnings()[0];
   EXPECT_TRUE(s.textures.empty());
   expect_near(surface_color(s, 0, {1, 0, 0}), {0.5f, 1.0f, 0.25f});
+}
+
+// alphaMode: MASK keeps its cutoff and the base colour's alpha for the voxelizer to cut by;
+// BLEND is printed opaque, with a warning saying so; OPAQUE is the default.
+TEST(MeshIoGltf, AlphaModeMaskKeepsItsCutoffAndBlendWarns) {
+  TempDir dir;
+  QuadGltf g;
+  g.material =
+      R"({"alphaMode": "MASK", "alphaCutoff": 0.3, "pbrMetallicRoughness": {"baseColorFactor": [1, 1, 1, 0.8]}})";
+  write_file(dir.path / "mask.gltf", g.json());
+  Diagnostics diagnostics;
+  const Scene mask = load_gltf(dir.path / "mask.gltf", diagnostics);
+  ASSERT_EQ(mask.materials.size(), 1u);
+  EXPECT_FLOAT_EQ(mask.materials[0].alpha_cutoff, 0.3f);
+  EXPECT_TRUE(masked(mask, 0));
+  EXPECT_FLOAT_EQ(surface_alpha(mask, 0, {1, 0, 0}), 0.8f);
+  EXPECT_TRUE(diagnostics.warnings().empty());
+  g.material = R"({"alphaMode": "BLEND"})";
+  write_file(dir.path / "blend.gltf", g.json());
+  const Scene blend = load_gltf(dir.path / "blend.gltf", diagnostics);
+  EXPECT_FALSE(masked(blend, 0));
+  ASSERT_EQ(diagnostics.warnings().size(), 1u);
+  EXPECT_TRUE(contains(diagnostics.warnings()[0], "blend.gltf: material 0: alphaMode BLEND is "
+                                                  "printed opaque"))
+      << diagnostics.warnings()[0];
 }
 
 TEST(MeshIoGltf, ExternalImageAndGlbSniffing) {
@@ -592,13 +621,16 @@ TEST(MeshIoObj, WindowsTexturePathFindsImageBesideMtl) {
   expect_near(color_at_vertex(s, vertex_at(s, {0, 0, 0})), {1, 0, 0});
 }
 
-TEST(MeshIoObj, MissingTextureWarnsAndUsesKd) {
+TEST(MeshIoObj, MissingTextureIsAnErrorUnlessAllowedThenUsesKd) {
   TempDir dir;
   write_file(dir.path / "quad.obj", kQuadObj);
   write_file(dir.path / "quad.mtl",
              "newmtl paint\nKd 0.5 0.25 1\nmap_Kd -s 1 1 1 quad_texture.png\n");
+  testing::expect_model_error(dir.path / "quad.obj", "texture 'quad_texture.png' not found");
   Diagnostics diagnostics;
-  const Scene s = load_mesh(dir.path / "quad.obj", diagnostics);
+  ModelLimits allow;
+  allow.allow_missing_textures = true;
+  const Scene s = load_mesh(dir.path / "quad.obj", diagnostics, allow);
   ASSERT_EQ(diagnostics.warnings().size(), 1u);
   const std::string& w = diagnostics.warnings()[0];
   EXPECT_TRUE(contains(w, "quad_texture.png")) << w;

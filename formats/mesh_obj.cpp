@@ -132,7 +132,7 @@ class ObjReader {
     for (const auto& [name, file] : mtl_.missing)
       warn("material library '" + name + "' not found (" + file.string() + "); using white");
     report_library_messages(warn_text + err);
-    for (const std::string& message : texture_warnings_) warn(message);
+    for (const std::string& message : texture_warnings_) diagnostics_.warn(message);
     if (!any_normals_) scene_.normals.clear();
     if (!any_uvs_) scene_.uvs.clear();
     if (scene_.materials.empty()) scene_.triangle_material.clear();
@@ -186,8 +186,10 @@ class ObjReader {
     int index = -1;
     std::error_code ec;
     if (!std::filesystem::is_regular_file(file, ec)) {
-      texture_warnings_.push_back("texture '" + m.diffuse_texname + "' not found (" +
-                                  file.string() + "); " + fallback);
+      texture_warnings_.push_back(unusable_texture(file_label(path_) + ": texture '" +
+                                                       m.diffuse_texname + "' not found (" +
+                                                       file.string() + ")",
+                                                   limits_, fallback));
     } else {
       try {
         Texture texture = load_texture_image(file, limits_.max_texture_pixels);
@@ -196,8 +198,10 @@ class ObjReader {
         scene_.textures.push_back(std::move(texture));
         index = int(scene_.textures.size()) - 1;
       } catch (const InputError& e) {
-        texture_warnings_.push_back("texture '" + m.diffuse_texname + "' unreadable (" + e.what() +
-                                    "); " + fallback);
+        texture_warnings_.push_back(unusable_texture(file_label(path_) + ": texture '" +
+                                                         m.diffuse_texname + "' unreadable (" +
+                                                         e.what() + ")",
+                                                     limits_, fallback));
       }
     }
     texture_cache_[key] = index;

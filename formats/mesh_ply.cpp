@@ -493,8 +493,9 @@ Scene load_ply(const std::filesystem::path& path, Diagnostics& diagnostics,
         scene.textures.push_back(load_texture_image(image, limits.max_texture_pixels));
         material.texture = 0;
       } catch (const InputError& error) {
-        diagnostics.warn(std::string(error.what()) + " (TextureFile of " + file_label(path) +
-                         "); printing without the texture");
+        diagnostics.warn(unusable_texture(
+            file_label(path) + ": TextureFile '" + header.texture_file + "': " + error.what(),
+            limits, "printing without the texture"));
       }
     }
   }

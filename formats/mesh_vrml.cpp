@@ -531,8 +531,9 @@ class SceneBuilder {
         reasons += std::string(reasons.empty() ? "" : "; ") + e.what();
       }
     }
-    diagnostics_.warn(file_label(path_) + ": line " + std::to_string(image.line) +
-                      ": ImageTexture not loaded (" + reasons + "); printing its shape untextured");
+    diagnostics_.warn(unusable_texture(file_label(path_) + ": line " + std::to_string(image.line) +
+                                           ": ImageTexture not loaded (" + reasons + ")",
+                                       limits_, "printing its shape untextured"));
     return -1;
   }
 

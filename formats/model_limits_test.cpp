@@ -71,6 +71,11 @@ TEST(ModelLimits, EveryReaderRefusesMoreTrianglesThanTheLimit) {
   }
 }
 
+Diagnostics& testing_diagnostics() {
+  static Diagnostics diagnostics;
+  return diagnostics;
+}
+
 TEST(ModelLimits, TexturesPastThePixelLimitAreRefusedFromTheirHeader) {
   TempDir dir;
   write_tetrahedra(dir.path);
@@ -82,9 +87,20 @@ TEST(ModelLimits, TexturesPastThePixelLimitAreRefusedFromTheirHeader) {
     EXPECT_NE(std::string(e.what()).find("t.png: " + too_large), std::string::npos) << e.what();
   }
   EXPECT_EQ(load_texture_image(dir.path / "t.png", 8).width, 4);
-  // In a model the texture is then left out with a warning, as any unreadable texture.
+  // In a model that is an error, as any unusable texture; with --allow-missing-textures the
+  // texture is left out with a warning.
   ModelLimits limits;
   limits.max_texture_pixels = 7;
+  for (const char* name : {"tetra.obj", "tetra.ply", "tetra.glb"}) {
+    try {
+      load_mesh(dir.path / name, testing_diagnostics(), limits);
+      ADD_FAILURE() << name << ": loaded past the texture limit";
+    } catch (const InputError& e) {
+      EXPECT_NE(std::string(e.what()).find(too_large), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find("--allow-missing-textures"), std::string::npos);
+    }
+  }
+  limits.allow_missing_textures = true;
   for (const char* name : {"tetra.obj", "tetra.ply", "tetra.glb"}) {
     Diagnostics diagnostics;
     const Scene scene = load_mesh(dir.path / name, diagnostics, limits);

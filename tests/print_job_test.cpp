@@ -434,14 +434,37 @@ TEST(DirectPrint, TruncatedGlbIsRefused) {
   expect_refused("print '" + cut.string() + "' --size-mm 30", dir.path / "out", "cut.glb");
 }
 
-TEST(DirectPrint, OpenMeshIsRefusedWithTheNumberOfOpenEdges) {
+// A box without its -x side: the winding number would close it, but the hole is the whole side,
+// wider than half the model, so it is refused unless --allow-open; with it, it prints closed.
+TEST(DirectPrint, HoleWiderThanHalfTheModelIsRefusedUnlessAllowOpen) {
   testing::TempDir dir;
   const fs::path obj = dir.path / "open.obj";
   std::ofstream(obj)
       << "v 0 0 0\nv 10 0 0\nv 10 10 0\nv 0 10 0\nv 0 0 10\nv 10 0 10\nv 10 10 10\nv 0 10 10\n"
          "f 1 3 2\nf 1 4 3\nf 5 6 7\nf 5 7 8\nf 1 2 6\nf 1 6 5\nf 2 3 7\nf 2 7 6\n"
          "f 3 4 8\nf 3 8 7\n";  // the -x side is missing
-  expect_refused("print '" + obj.string() + "' --up z", dir.path / "out", "4 open edges");
+  expect_refused("print '" + obj.string() + "' --up z", dir.path / "out",
+                 "hole 14.1 mm across, more than 50 % of the model's 10.0 mm");
+  std::string log;
+  ASSERT_EQ(testing::run_unscatter("print '" + obj.string() +
+                                       "' --up z --mode direct --quiet "
+                                       "--allow-open --out '" +
+                                       (dir.path / "out").string() + "'",
+                                   &log),
+            0)
+      << log;
+  EXPECT_NE(log.find("closed 1 hole"), std::string::npos) << log;
+  const nlohmann::json manifest =
+      nlohmann::json::parse(std::ifstream(dir.path / "out" / "job.json"));
+  EXPECT_EQ(manifest["repair"]["open_edges"].get<int>(), 4);
+  EXPECT_EQ(manifest["repair"]["holes_closed"].get<int>(), 1);
+  // Closed, the box is solid: its middle slice is material all across.
+  const auto files = slice_files(dir.path / "out");
+  const RgbImage mid = read_png(files[files.size() / 2]);
+  size_t empty = 0;
+  for (size_t p = 0; p < mid.pixels.size(); p += 3)
+    empty += mid.pixels[p] == 0 && mid.pixels[p + 1] == 0 && mid.pixels[p + 2] == 0;
+  EXPECT_LT(double(empty), 0.05 * double(mid.pixels.size() / 3));
 }
 
 // An open mesh printed anyway: every warning line, from print and from preview, carries one
@@ -478,7 +501,9 @@ TEST(DirectPrint, ObjectLargerThanTheTrayIsRefused) {
                  dir.path / "out", "larger than the tray");
 }
 
-TEST(DirectPrint, MissingTextureWarnsAndPrintsTheFallbackColour) {
+// A texture that is not there is an error naming it; with --allow-missing-textures the print
+// warns and takes the material's Kd.
+TEST(DirectPrint, MissingTextureIsRefusedUnlessAllowedThenPrintsTheFallbackColour) {
   testing::TempDir dir;
   const fs::path obj = dir.path / "cube.obj";
   std::ofstream(dir.path / "cube.mtl") << "newmtl red\nKd 0.8 0.05 0.05\nmap_Kd gone.png\n";
@@ -488,12 +513,14 @@ TEST(DirectPrint, MissingTextureWarnsAndPrintsTheFallbackColour) {
                         "f 3 4 8\nf 3 8 7\nf 4 1 5\nf 4 5 8\n";
   std::string log;
   const fs::path out = dir.path / "out";
+  expect_refused("print '" + obj.string() + "' --up z --mode direct", out,
+                 "texture 'gone.png' not found");
   ASSERT_EQ(testing::run_unscatter("print '" + obj.string() + "' --up z --mode direct --out '" +
-                                       out.string() + "' --quiet",
+                                       out.string() + "' --quiet --allow-missing-textures",
                                    &log),
             0)
       << log;
-  EXPECT_NE(log.find("gone.png"), std::string::npos) << log;
+  EXPECT_NE(log.find("warning: cube.obj: texture 'gone.png' not found"), std::string::npos) << log;
   // The outer layers must carry the red Kd: magenta and yellow, hardly any cyan.
   const PrinterProfile profile = j750();
   const auto files = slice_files(out);

@@ -52,45 +52,49 @@ Correspondences compute_iso_layers(const SolutionGrid& grid, const Scene& scene,
   std::vector<int32_t> nearest(n);
   std::vector<float> depth(n);
   const int max_layer = int(std::lround(max_depth_mm / h));
-  tbb::parallel_for(
-      tbb::blocked_range<size_t>(0, n, 4096), [&](const tbb::blocked_range<size_t>& range) {
-        openvdb::Int32Grid::ConstAccessor index(nearest_sample.tree());
-        openvdb::FloatGrid::ConstAccessor sdf(grid.sdf->tree());
-        for (size_t i = range.begin(); i != range.end(); ++i) {
-          const openvdb::Coord& c = voxels[i];
-          nearest[i] = index.getValue(c);
-          const float signed_distance = sdf.getValue(c);
-          if (signed_distance > 0.0f) {  // outside: the level set is exact in its band
-            depth[i] = -signed_distance;
-            continue;
-          }
-          const glm::dvec3 centre(c.x() * h, c.y() * h, c.z() * h);
-          uint32_t seen[27];
-          int seen_count = 0;
-          double best = std::numeric_limits<double>::max();
-          for (int dz = -1; dz <= 1; ++dz)
-            for (int dy = -1; dy <= 1; ++dy)
-              for (int dx = -1; dx <= 1; ++dx) {
-                const int s = index.getValue(c.offsetBy(dx, dy, dz));
-                if (s < 0) continue;
-                const uint32_t tri = grid.samples[size_t(s)].triangle;
-                if (std::find(seen, seen + seen_count, tri) != seen + seen_count) continue;
-                seen[seen_count++] = tri;
-                best = std::min(best, triangle_distance(scene, tri, centre));
-              }
-          if (!around.empty()) {
-            std::vector<uint32_t> ring;
-            for (int candidate = 0; candidate < seen_count; ++candidate)
-              for (int corner = 0; corner < 3; ++corner)
-                for (uint32_t t : around[welded.triangles[seen[candidate]][corner]])
-                  ring.push_back(t);
-            std::sort(ring.begin(), ring.end());
-            ring.erase(std::unique(ring.begin(), ring.end()), ring.end());
-            for (uint32_t t : ring) best = std::min(best, triangle_distance(scene, t, centre));
-          }
-          depth[i] = float(best);
-        }
-      });
+  tbb::parallel_for(tbb::blocked_range<size_t>(0, n, 4096),
+                    [&](const tbb::blocked_range<size_t>& range) {
+                      openvdb::Int32Grid::ConstAccessor index(nearest_sample.tree());
+                      openvdb::FloatGrid::ConstAccessor sdf(grid.sdf->tree());
+                      for (size_t i = range.begin(); i != range.end(); ++i) {
+                        const openvdb::Coord& c = voxels[i];
+                        nearest[i] = index.getValue(c);
+                        const float signed_distance = sdf.getValue(c);
+                        // Outside the level set is exact in its band; so is it inside a repaired
+                        // one, whose surface is not the triangles'.
+                        if (signed_distance > 0.0f || grid.repaired) {
+                          depth[i] = -signed_distance;
+                          continue;
+                        }
+                        const glm::dvec3 centre(c.x() * h, c.y() * h, c.z() * h);
+                        uint32_t seen[27];
+                        int seen_count = 0;
+                        double best = std::numeric_limits<double>::max();
+                        for (int dz = -1; dz <= 1; ++dz)
+                          for (int dy = -1; dy <= 1; ++dy)
+                            for (int dx = -1; dx <= 1; ++dx) {
+                              const int s = index.getValue(c.offsetBy(dx, dy, dz));
+                              if (s < 0) continue;
+                              const uint32_t tri = grid.samples[size_t(s)].triangle;
+                              if (std::find(seen, seen + seen_count, tri) != seen + seen_count)
+                                continue;
+                              seen[seen_count++] = tri;
+                              best = std::min(best, triangle_distance(scene, tri, centre));
+                            }
+                        if (!around.empty()) {
+                          std::vector<uint32_t> ring;
+                          for (int candidate = 0; candidate < seen_count; ++candidate)
+                            for (int corner = 0; corner < 3; ++corner)
+                              for (uint32_t t : around[welded.triangles[seen[candidate]][corner]])
+                                ring.push_back(t);
+                          std::sort(ring.begin(), ring.end());
+                          ring.erase(std::unique(ring.begin(), ring.end()), ring.end());
+                          for (uint32_t t : ring)
+                            best = std::min(best, triangle_distance(scene, t, centre));
+                        }
+                        depth[i] = float(best);
+                      }
+                    });
   if (interrupter.wasInterrupted(70)) throw CancelledError("cancelled while building iso-layers");
 
   // Layer of each voxel; voxels past the deepest layer (the band's last voxel) are dropped.

@@ -59,18 +59,51 @@ JobState prepare_job(Scene scene, const PrinterProfile& profile, const JobSettin
   interrupter.start("check mesh");
   job.object_size_mm = place_in_printer_frame(placed, settings.placement, profile.clear_coat_mm);
   job.welded = weld_mesh(placed);
-  if (job.welded.open_edges > 0) {
-    const std::string problem = placed.source_path +
-                                ": mesh is not closed: " + std::to_string(job.welded.open_edges) +
-                                " open edges after welding coincident vertices";
-    if (!settings.allow_open) throw InputError(problem + " (use --allow-open to print anyway)");
-    diagnostics.warn(problem + "; printing anyway (--allow-open)");
-  }
   if (job.welded.nonmanifold_edges > 0)
     diagnostics.warn(placed.source_path + ": " + std::to_string(job.welded.nonmanifold_edges) +
                      " non-manifold edges (used by more than two triangles)");
   if (orient_outward(placed, job.welded))
     diagnostics.warn(placed.source_path + ": triangles or normals faced inwards; flipped them");
+  job.repair = analyse_inside_outside(job.welded, settings.sheet_mm);
+  size_t masked_solid = 0;
+  for (size_t t = 0; t < placed.triangles.size(); ++t)
+    masked_solid +=
+        masked(placed, t) && (job.repair.role.empty() || job.repair.role[t] != TriangleRole::Sheet);
+  if (masked_solid > 0)
+    diagnostics.warn(placed.source_path + ": " + std::to_string(masked_solid) +
+                     " triangles with alphaMode MASK enclose a volume; printed whole (the mask "
+                     "cuts open sheets only)");
+  if (job.repair.needed) {
+    const double longest =
+        std::max({job.object_size_mm.x, job.object_size_mm.y, job.object_size_mm.z});
+    if (2.0 * job.repair.widest_hole_mm > kMaxClosedHoleFraction * longest) {
+      char problem[200];
+      std::snprintf(problem, sizeof problem,
+                    ": mesh has a hole %.1f mm across, more than %.0f %% of the model's %.1f mm",
+                    2.0 * job.repair.widest_hole_mm, 100.0 * kMaxClosedHoleFraction, longest);
+      if (!settings.allow_open)
+        throw InputError(placed.source_path + problem +
+                         "; closing it would guess the shape (use --allow-open to close it "
+                         "anyway)");
+      diagnostics.warn(placed.source_path + problem + "; closing it anyway (--allow-open)");
+    }
+    std::string found;
+    if (job.welded.open_edges > 0)
+      found = "not closed (" + std::to_string(job.welded.open_edges) + " open edges)";
+    if (job.welded.components > 1)
+      found += (found.empty() ? "" : ", ") + std::to_string(job.welded.components) + " pieces";
+    const std::string repaired = job.repair.summary();
+    if (!repaired.empty())
+      diagnostics.warn(placed.source_path + ": mesh " + (found.empty() ? "repaired" : found) +
+                       ": " + repaired);
+    if (job.repair.sheet_triangles > 0 && job.repair.sheet_mm > 0.0) {
+      // A sheet grows by half its thickness on each side; keep the grown box off the origin.
+      const float half = float(0.5 * job.repair.sheet_mm);
+      for (auto& p : placed.positions) p += glm::vec3(half);
+      for (auto& p : job.welded.points) p += glm::vec3(half);
+      job.object_size_mm += glm::dvec3(job.repair.sheet_mm);
+    }
+  }
   interrupter.end();
 
   const glm::dvec3 with_coat = job.object_size_mm + glm::dvec3(2.0 * profile.clear_coat_mm);
@@ -99,6 +132,7 @@ JobState prepare_job(Scene scene, const PrinterProfile& profile, const JobSettin
   // what interpolation needs.
   voxelize_options.exterior_band_mm = profile.clear_coat_mm + 2.0 * h;
   voxelize_options.interior_band_mm = depth + 3.0 * h;
+  voxelize_options.repair = &job.repair;
   job.grid = voxelize(job.scene, job.welded, voxelize_options, interrupter);
   job.done |= kStepVoxelized;
 

@@ -18,6 +18,7 @@
 #include "core/profile/printer_profile.h"
 #include "core/refine/initialize.h"
 #include "core/refine/refine_loop.h"
+#include "core/scene/mesh_repair.h"
 #include "core/scene/mesh_topology.h"
 #include "core/scene/placement.h"
 #include "core/scene/scene.h"
@@ -41,7 +42,9 @@ PrintMode parse_mode(const std::string& name);
 struct JobSettings {
   PrintMode mode = PrintMode::Compensate;
   PlacementOptions placement;
-  bool allow_open = false;       ///< print meshes that are not closed
+  bool allow_open = false;  ///< close holes wider than kMaxClosedHoleFraction of the model
+  double sheet_mm =
+      kDefaultSheetMm;           ///< thickness open (zero-thickness) sheets print at; 0: left out
   ModelLimits model_limits;      ///< how large a model the readers accept
   uint64_t seed = 0;             ///< for the Monte Carlo stages
   double direct_shell_mm = 0.1;  ///< colour shell depth of the direct mode and the initialization
@@ -50,6 +53,10 @@ struct JobSettings {
   bool report = false;  ///< predict and report also in direct mode (compensate always does)
   std::uint64_t report_spp = 128;  ///< paths per sample and channel of the report's predictions
 };
+
+/// Holes wider than this fraction of the model's longest side are refused unless allow_open:
+/// the winding number closes any hole, but a wide one with a guessed shape.
+inline constexpr double kMaxClosedHoleFraction = 0.5;
 
 /// Steps of a job in order; JobState::done has one bit per finished step.
 enum JobStep : uint32_t {
@@ -66,6 +73,7 @@ struct JobState {
   // placement
   Scene scene;  ///< placed in the printer frame [mm]
   WeldedMesh welded;
+  MeshRepair repair;               ///< what inside-outside repair found (holes, overlaps, sheets)
   glm::dvec3 object_size_mm{0.0};  ///< without the coat
   double coat_mm = 0.0;            ///< the object's box starts at (coat, coat, coat)
   PrinterGrid printer;

@@ -3,8 +3,11 @@
 #include <cmath>
 #include <cstdint>
 #include <glm/geometric.hpp>
+#include <numeric>
 #include <unordered_map>
 #include <utility>
+
+#include "core/scene/winding_number.h"
 
 namespace unscatter {
 namespace {
@@ -21,6 +24,36 @@ struct CellHash {
     return h * 1000003u ^ std::hash<long long>()(k.z);
   }
 };
+
+// Union-find with path halving.
+uint32_t find_root(std::vector<uint32_t>& parent, uint32_t v) {
+  while (parent[v] != v) v = parent[v] = parent[parent[v]];
+  return v;
+}
+
+// Numbers the pieces of the welded mesh: triangles joined through shared edges (two shells
+// that only touch at a vertex are two pieces).
+void number_components(WeldedMesh& welded) {
+  const size_t n = welded.triangles.size();
+  std::vector<uint32_t> parent(n);
+  std::iota(parent.begin(), parent.end(), 0u);
+  std::unordered_map<uint64_t, uint32_t> first_user;
+  first_user.reserve(n * 3);
+  for (size_t t = 0; t < n; ++t)
+    for (int e = 0; e < 3; ++e) {
+      uint32_t i = welded.triangles[t][e], j = welded.triangles[t][(e + 1) % 3];
+      if (i == j) continue;
+      if (i > j) std::swap(i, j);
+      const auto [it, fresh] = first_user.emplace((uint64_t(i) << 32) | j, uint32_t(t));
+      if (!fresh) parent[find_root(parent, uint32_t(t))] = find_root(parent, it->second);
+    }
+  std::unordered_map<uint32_t, uint32_t> number;
+  welded.component.resize(n);
+  for (size_t t = 0; t < n; ++t)
+    welded.component[t] =
+        number.emplace(find_root(parent, uint32_t(t)), uint32_t(number.size())).first->second;
+  welded.components = number.size();
+}
 
 }  // namespace
 
@@ -79,16 +112,46 @@ WeldedMesh weld_mesh(const Scene& scene, double tolerance) {
     if (uses == 1) ++welded.open_edges;
     if (uses > 2) ++welded.nonmanifold_edges;
   }
+  number_components(welded);
   return welded;
+}
+
+bool is_single_closed_shell(const WeldedMesh& welded) {
+  return welded.open_edges == 0 && welded.nonmanifold_edges == 0 && welded.components <= 1;
 }
 
 bool orient_outward(Scene& scene, WeldedMesh& welded) {
   bool flipped = false;
-  if (welded.signed_volume < 0.0) {
-    for (auto& t : scene.triangles) std::swap(t.y, t.z);
-    for (auto& t : welded.triangles) std::swap(t.y, t.z);
-    welded.signed_volume = -welded.signed_volume;
+  std::vector<bool> flip(welded.components, false);
+  if (is_single_closed_shell(welded)) {
+    flip.assign(flip.size(), welded.signed_volume < 0.0);
+  } else {
+    // Area-weighted mean winding number at each piece's triangle centroids: +1/2 on an
+    // outward-wound closed surface, -1/2 on an inside-out one, about 0 on an open sheet.
+    const WindingNumber winding(welded.points, welded.triangles);
+    std::vector<double> sum(welded.components, 0.0), area(welded.components, 0.0);
+    for (size_t t = 0; t < welded.triangles.size(); ++t) {
+      const glm::uvec3 w = welded.triangles[t];
+      const glm::dvec3 a(welded.points[w.x]), b(welded.points[w.y]), c(welded.points[w.z]);
+      const double triangle_area = 0.5 * glm::length(glm::cross(b - a, c - a));
+      if (!(triangle_area > 0.0)) continue;
+      sum[welded.component[t]] += triangle_area * winding.across(a, b, c);
+      area[welded.component[t]] += triangle_area;
+    }
+    for (size_t k = 0; k < flip.size(); ++k) flip[k] = area[k] > 0.0 && sum[k] < -0.25 * area[k];
+  }
+  for (size_t t = 0; t < scene.triangles.size(); ++t) {
+    if (!flip[welded.component[t]]) continue;
+    std::swap(scene.triangles[t].y, scene.triangles[t].z);
+    std::swap(welded.triangles[t].y, welded.triangles[t].z);
     flipped = true;
+  }
+  if (flipped) {
+    welded.signed_volume = 0.0;
+    for (const glm::uvec3& w : welded.triangles) {
+      const glm::dvec3 a(welded.points[w.x]), b(welded.points[w.y]), c(welded.points[w.z]);
+      welded.signed_volume += glm::dot(a, glm::cross(b, c)) / 6.0;
+    }
   }
   if (!scene.normals.empty()) {
     // Vertex normals from the file must agree with the face orientation on the whole.

@@ -33,6 +33,23 @@ glm::vec3 surface_color(const Scene& scene, size_t tri, const glm::vec3& barycen
   return color;
 }
 
+bool masked(const Scene& scene, size_t tri) {
+  const int m = tri < scene.triangle_material.size() ? scene.triangle_material[tri] : -1;
+  return m >= 0 && size_t(m) < scene.materials.size() &&
+         scene.materials[size_t(m)].alpha_cutoff >= 0.0f;
+}
+
+float surface_alpha(const Scene& scene, size_t tri, const glm::vec3& barycentric) {
+  if (!masked(scene, tri)) return 1.0f;
+  const SurfaceMaterial& material = scene.materials[size_t(scene.triangle_material[tri])];
+  float alpha = material.base_alpha;
+  if (material.texture >= 0 && size_t(material.texture) < scene.textures.size() &&
+      !scene.uvs.empty())
+    alpha *= scene.textures[size_t(material.texture)].sample_alpha(
+        interpolate(scene.uvs, scene.triangles[tri], barycentric));
+  return alpha;
+}
+
 glm::vec3 surface_normal(const Scene& scene, size_t tri, const glm::vec3& barycentric) {
   const glm::uvec3& t = scene.triangles[tri];
   if (!scene.normals.empty()) {

@@ -45,11 +45,11 @@ int wrap_index(int i, int size, TextureWrap wrap) {
 
 }  // namespace
 
-glm::vec3 Texture::sample_bilinear(glm::vec2 uv) const {
+template <typename T>
+T Texture::bilinear(const std::vector<T>& values, glm::vec2 uv, T fallback) const {
   // An empty texture is a neutral factor rather than a crash: the colour falls back to the
   // material's other factors.
-  if (width <= 0 || height <= 0 || texels.size() < size_t(width) * size_t(height))
-    return glm::vec3(1.0f);
+  if (width <= 0 || height <= 0 || values.size() < size_t(width) * size_t(height)) return fallback;
   // Texel centres sit at (i + 0.5) / width, so shift by half a texel before splitting into
   // integer index and fraction.
   const double x = reduce_coordinate(double(uv.x) * width - 0.5, width, wrap_s);
@@ -64,9 +64,18 @@ glm::vec3 Texture::sample_bilinear(glm::vec2 uv) const {
   const int xb = wrap_index(x0 + 1, width, wrap_s);
   const int ya = wrap_index(y0, height, wrap_t);
   const int yb = wrap_index(y0 + 1, height, wrap_t);
-  const glm::vec3 top = texel(xa, ya) * (1.0f - tx) + texel(xb, ya) * tx;
-  const glm::vec3 bottom = texel(xa, yb) * (1.0f - tx) + texel(xb, yb) * tx;
+  auto at = [&](int i, int j) -> const T& { return values[size_t(j) * size_t(width) + size_t(i)]; };
+  const T top = at(xa, ya) * (1.0f - tx) + at(xb, ya) * tx;
+  const T bottom = at(xa, yb) * (1.0f - tx) + at(xb, yb) * tx;
   return top * (1.0f - ty) + bottom * ty;
+}
+
+glm::vec3 Texture::sample_bilinear(glm::vec2 uv) const {
+  return bilinear(texels, uv, glm::vec3(1.0f));
+}
+
+float Texture::sample_alpha(glm::vec2 uv) const {
+  return bilinear(alpha, uv, 1.0f);
 }
 
 }  // namespace unscatter

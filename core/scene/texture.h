@@ -17,13 +17,22 @@ struct Texture {
   int width = 0;
   int height = 0;
   std::vector<glm::vec3> texels;  ///< linear RGB, row-major, width*height entries
+  std::vector<float> alpha;       ///< coverage per texel in [0,1]; empty when the image has none
   TextureWrap wrap_s = TextureWrap::Repeat;
   TextureWrap wrap_t = TextureWrap::Repeat;
 
   /// Texel at integer coordinates (already wrapped into range).
-  const glm::vec3& texel(int x, int y) const { return texels[size_t(y) * size_t(width) + size_t(x)]; }
+  const glm::vec3& texel(int x, int y) const {
+    return texels[size_t(y) * size_t(width) + size_t(x)];
+  }
   /// Bilinear lookup in linear RGB at texture coordinate uv (texel centres at (i+0.5)/width).
   glm::vec3 sample_bilinear(glm::vec2 uv) const;
+  /// Bilinear lookup of the coverage (1 where the image has no alpha channel).
+  float sample_alpha(glm::vec2 uv) const;
+
+ private:
+  template <typename T>
+  T bilinear(const std::vector<T>& values, glm::vec2 uv, T fallback) const;
 };
 
 }  // namespace unscatter

@@ -25,9 +25,12 @@ struct SurfaceSample {
 /// The voxelized object. Voxel (i, j, k) has its centre at (i, j, k) * voxel_mm.
 struct SolutionGrid {
   double voxel_mm = 0.0;
-  double exterior_band_mm = 0.0;       ///< distances are exact up to this far outside
-  double interior_band_mm = 0.0;       ///< ... and this deep inside; beyond, only the sign is known
-  openvdb::FloatGrid::Ptr sdf;         ///< signed distance [mm], negative inside
+  double exterior_band_mm = 0.0;  ///< distances are exact up to this far outside
+  double interior_band_mm = 0.0;  ///< ... and this deep inside; beyond, only the sign is known
+  openvdb::FloatGrid::Ptr sdf;    ///< signed distance [mm], negative inside
+  /// The level set was rebuilt from the winding number (holes closed, sheets thickened): its
+  /// distances are to the repaired surface, which closes gaps no triangle covers.
+  bool repaired = false;
   std::vector<SurfaceSample> samples;  ///< sorted by voxel (z, then y, then x); original targets
 
   /// Class of a voxel from its signed distance: surface within half a voxel of the mesh.

@@ -1,6 +1,8 @@
 #include "core/voxelize/voxelize.h"
 
 #include <openvdb/tools/MeshToVolume.h>
+#include <openvdb/tools/SignedFloodFill.h>
+#include <openvdb/tools/VolumeToMesh.h>
 #include <openvdb/util/NullInterrupter.h>
 #include <tbb/parallel_for.h>
 
@@ -9,6 +11,7 @@
 #include <glm/geometric.hpp>
 
 #include "core/common/error.h"
+#include "core/scene/winding_number.h"
 
 namespace unscatter {
 namespace {
@@ -74,6 +77,166 @@ glm::dvec3 closest_point_barycentric(const glm::dvec3& p, const glm::dvec3& a, c
   return {1 - v - w, v, w};
 }
 
+namespace {
+
+// OpenVDB's mesh adapter expects points in index space.
+std::vector<openvdb::Vec3s> index_space_points(const WeldedMesh& welded, double h) {
+  std::vector<openvdb::Vec3s> points(welded.points.size());
+  for (size_t i = 0; i < points.size(); ++i) {
+    const glm::vec3& p = welded.points[i];
+    points[i] = openvdb::Vec3s(float(p.x / h), float(p.y / h), float(p.z / h));
+  }
+  return points;
+}
+
+// The level set of the solid a mesh that is not one closed shell stands for: inside where the
+// winding number of its volume triangles (all but sheets) is at least 1/2, united with its open
+// sheets thickened to the sheet thickness. Distances to the surface triangles (boundary and sheet,
+// not internal) carry that sign; the zero crossings of the result are meshed and the level set is
+// rebuilt from them, so that a closed hole has a surface and exact distances like any other.
+// `closest_triangle` gets the scene triangle nearest to each voxel of a band wide enough to
+// cover the closed holes and the sheets' faces.
+openvdb::FloatGrid::Ptr repaired_level_set(const Scene& scene, const WeldedMesh& welded,
+                                           const MeshRepair& repair, const VoxelizeOptions& options,
+                                           openvdb::Int32Grid& closest_triangle,
+                                           VdbInterrupter& vdb_interrupter,
+                                           Interrupter& interrupter) {
+  const double h = options.voxel_mm;
+  const bool sheets = repair.sheet_triangles > 0 && repair.sheet_mm > 0.0;
+  const double half_sheet = sheets ? 0.5 * repair.sheet_mm : 0.0;
+  std::vector<openvdb::Vec3I> surface, sheet;
+  std::vector<int32_t> surface_triangle, sheet_triangle;
+  bool any_masked_sheet = false;
+  for (size_t t = 0; t < welded.triangles.size(); ++t) {
+    const TriangleRole role = repair.role[t];
+    if (role == TriangleRole::Internal || (role == TriangleRole::Sheet && !sheets)) continue;
+    const openvdb::Vec3I corners(welded.triangles[t].x, welded.triangles[t].y,
+                                 welded.triangles[t].z);
+    surface.push_back(corners);
+    surface_triangle.push_back(int32_t(t));
+    if (role == TriangleRole::Sheet) {
+      sheet.push_back(corners);
+      sheet_triangle.push_back(int32_t(t));
+      any_masked_sheet |= masked(scene, t);
+    }
+  }
+  if (surface.empty())
+    throw InputError(scene.source_path +
+                     ": nothing to print: every triangle is inside another part or an open sheet "
+                     "left out (--sheet-mm 0)");
+  const std::vector<openvdb::Vec3s> points = index_space_points(welded, h);
+  auto transform = openvdb::math::Transform::createLinearTransform(h);
+
+  const double reach_mm = std::max({options.exterior_band_mm, options.interior_band_mm,
+                                    repair.widest_hole_mm, half_sheet + options.exterior_band_mm}) +
+                          2.0 * h;
+  const float band = float(reach_mm / h + 1.0);
+  openvdb::tools::QuadAndTriangleDataAdapter<openvdb::Vec3s, openvdb::Vec3I> surface_mesh(points,
+                                                                                          surface);
+  openvdb::FloatGrid::Ptr field = openvdb::tools::meshToVolume<openvdb::FloatGrid>(
+      vdb_interrupter, surface_mesh, *transform, band, band,
+      openvdb::tools::UNSIGNED_DISTANCE_FIELD, &closest_triangle);
+  if (interrupter.wasInterrupted()) throw CancelledError("cancelled while voxelizing");
+  for (auto leaf = closest_triangle.tree().beginLeaf(); leaf; ++leaf)
+    for (auto it = leaf->beginValueOn(); it; ++it)
+      if (*it >= 0 && size_t(*it) < surface_triangle.size()) it.setValue(surface_triangle[*it]);
+
+  openvdb::FloatGrid::Ptr sheet_distance;
+  openvdb::Int32Grid sheet_closest;
+  if (sheets) {
+    const float sheet_band = float((half_sheet + options.exterior_band_mm + 2.0 * h) / h + 1.0);
+    openvdb::tools::QuadAndTriangleDataAdapter<openvdb::Vec3s, openvdb::Vec3I> sheet_mesh(points,
+                                                                                          sheet);
+    sheet_distance = openvdb::tools::meshToVolume<openvdb::FloatGrid>(
+        vdb_interrupter, sheet_mesh, *transform, sheet_band, sheet_band,
+        openvdb::tools::UNSIGNED_DISTANCE_FIELD, any_masked_sheet ? &sheet_closest : nullptr);
+  }
+
+  // Sign by the winding number of the triangles that bound volume, internal ones included.
+  // Sheets bound none: a flat one holds w at 1/2 - 0 just behind it, where any rounding would
+  // decide; their solid is their thickened band alone.
+  std::vector<glm::uvec3> volume_triangles;
+  for (size_t t = 0; t < welded.triangles.size(); ++t)
+    if (repair.role[t] != TriangleRole::Sheet) volume_triangles.push_back(welded.triangles[t]);
+  const WindingNumber winding(welded.points, volume_triangles);
+  std::vector<openvdb::FloatTree::LeafNodeType*> leaves;
+  field->tree().getNodes(leaves);
+  tbb::parallel_for(
+      tbb::blocked_range<size_t>(0, leaves.size(), 16),
+      [&](const tbb::blocked_range<size_t>& range) {
+        std::unique_ptr<openvdb::FloatGrid::ConstAccessor> sheet_access;
+        if (sheet_distance)
+          sheet_access =
+              std::make_unique<openvdb::FloatGrid::ConstAccessor>(sheet_distance->tree());
+        openvdb::Int32Grid::ConstAccessor nearest_sheet(sheet_closest.tree());
+        // glTF alphaMode MASK: no sheet where the nearest point's coverage is
+        // below the cutoff.
+        auto cut_away = [&](const openvdb::Coord& c) {
+          if (!any_masked_sheet) return false;
+          const int32_t s = nearest_sheet.getValue(c);
+          if (s < 0 || size_t(s) >= sheet_triangle.size()) return false;
+          const size_t tri = size_t(sheet_triangle[size_t(s)]);
+          if (!masked(scene, tri)) return false;
+          const glm::uvec3 v = scene.triangles[tri];
+          const glm::dvec3 bary = closest_point_barycentric(
+              glm::dvec3(c.x(), c.y(), c.z()) * h, glm::dvec3(scene.positions[v.x]),
+              glm::dvec3(scene.positions[v.y]), glm::dvec3(scene.positions[v.z]));
+          const SurfaceMaterial& m = scene.materials[size_t(scene.triangle_material[tri])];
+          return surface_alpha(scene, tri, glm::vec3(bary)) < m.alpha_cutoff;
+        };
+        for (size_t l = range.begin(); l != range.end(); ++l) {
+          if (interrupter.wasInterrupted()) return;
+          for (auto it = leaves[l]->beginValueOn(); it; ++it) {
+            const openvdb::Coord c = it.getCoord();
+            const double w = winding(glm::dvec3(c.x(), c.y(), c.z()) * h);
+            float f = w >= 0.5 ? -*it : *it;
+            if (sheet_access && sheet_access->isValueOn(c) && !cut_away(c))
+              f = std::min(f, float(sheet_access->getValue(c) - half_sheet));
+            it.setValue(f);
+          }
+        }
+      });
+  if (interrupter.wasInterrupted()) throw CancelledError("cancelled while voxelizing");
+  openvdb::tools::signedFloodFill(field->tree());
+
+  openvdb::tools::VolumeToMesh mesher(0.0);
+  mesher(*field);
+  std::vector<openvdb::Vec3s> solid_points(mesher.pointListSize());
+  for (size_t i = 0; i < solid_points.size(); ++i)
+    solid_points[i] = mesher.pointList()[i] / float(h);  // world [mm] to index space
+  std::vector<openvdb::Vec4I> solid_faces;
+  for (size_t n = 0; n < mesher.polygonPoolListSize(); ++n) {
+    const openvdb::tools::PolygonPool& pool = mesher.polygonPoolList()[n];
+    for (size_t q = 0; q < pool.numQuads(); ++q) solid_faces.push_back(pool.quad(q));
+    for (size_t t = 0; t < pool.numTriangles(); ++t) {
+      const openvdb::Vec3I& tri = pool.triangle(t);
+      solid_faces.emplace_back(tri[0], tri[1], tri[2], openvdb::util::INVALID_IDX);
+    }
+  }
+  if (solid_faces.empty())
+    throw InputError(scene.source_path + ": the repaired model is smaller than one voxel (" +
+                     std::to_string(h) + " mm)");
+  openvdb::tools::QuadAndTriangleDataAdapter<openvdb::Vec3s, openvdb::Vec4I> solid_mesh(
+      solid_points, solid_faces);
+  const float exterior_voxels = float(options.exterior_band_mm / h + 1.0);
+  const float interior_voxels = float(options.interior_band_mm / h + 1.0);
+  openvdb::FloatGrid::Ptr sdf = openvdb::tools::meshToVolume<openvdb::FloatGrid>(
+      vdb_interrupter, solid_mesh, *transform, exterior_voxels, interior_voxels);
+  if (interrupter.wasInterrupted()) throw CancelledError("cancelled while voxelizing");
+  return sdf;
+}
+
+// Outward unit normal of the level set at a voxel, by central differences.
+glm::dvec3 level_set_normal(const openvdb::FloatGrid::ConstAccessor& sdf, const openvdb::Coord& c) {
+  const glm::dvec3 gradient(sdf.getValue(c.offsetBy(1, 0, 0)) - sdf.getValue(c.offsetBy(-1, 0, 0)),
+                            sdf.getValue(c.offsetBy(0, 1, 0)) - sdf.getValue(c.offsetBy(0, -1, 0)),
+                            sdf.getValue(c.offsetBy(0, 0, 1)) - sdf.getValue(c.offsetBy(0, 0, -1)));
+  const double length = glm::length(gradient);
+  return length > 0.0 ? gradient / length : glm::dvec3(0.0, 0.0, 1.0);
+}
+
+}  // namespace
+
 SolutionGrid voxelize(const Scene& scene, const WeldedMesh& welded, const VoxelizeOptions& options,
                       Interrupter& interrupter) {
   openvdb::initialize();
@@ -84,27 +247,29 @@ SolutionGrid voxelize(const Scene& scene, const WeldedMesh& welded, const Voxeli
   grid.interior_band_mm = options.interior_band_mm;
 
   interrupter.start("voxelize");
-  // OpenVDB's mesh adapter expects points in index space.
-  std::vector<openvdb::Vec3s> points(welded.points.size());
-  for (size_t i = 0; i < points.size(); ++i) {
-    const glm::vec3& p = welded.points[i];
-    points[i] = openvdb::Vec3s(float(p.x / h), float(p.y / h), float(p.z / h));
-  }
-  std::vector<openvdb::Vec3I> triangles(welded.triangles.size());
-  for (size_t i = 0; i < triangles.size(); ++i)
-    triangles[i] =
-        openvdb::Vec3I(welded.triangles[i].x, welded.triangles[i].y, welded.triangles[i].z);
-  openvdb::tools::QuadAndTriangleDataAdapter<openvdb::Vec3s, openvdb::Vec3I> mesh(points,
-                                                                                  triangles);
-  auto transform = openvdb::math::Transform::createLinearTransform(h);
   openvdb::Int32Grid closest_triangle;
   VdbInterrupter vdb_interrupter(interrupter);
-  // One extra voxel on each band so that distances are exact where they are used.
-  const float exterior_voxels = float(options.exterior_band_mm / h + 1.0);
-  const float interior_voxels = float(options.interior_band_mm / h + 1.0);
-  grid.sdf = openvdb::tools::meshToVolume<openvdb::FloatGrid>(
-      vdb_interrupter, mesh, *transform, exterior_voxels, interior_voxels, 0, &closest_triangle);
-  if (interrupter.wasInterrupted()) throw CancelledError("cancelled while voxelizing");
+  const MeshRepair* repair = options.repair && options.repair->needed ? options.repair : nullptr;
+  if (repair) {
+    grid.sdf = repaired_level_set(scene, welded, *repair, options, closest_triangle,
+                                  vdb_interrupter, interrupter);
+    grid.repaired = true;
+  } else {
+    const std::vector<openvdb::Vec3s> points = index_space_points(welded, h);
+    std::vector<openvdb::Vec3I> triangles(welded.triangles.size());
+    for (size_t i = 0; i < triangles.size(); ++i)
+      triangles[i] =
+          openvdb::Vec3I(welded.triangles[i].x, welded.triangles[i].y, welded.triangles[i].z);
+    openvdb::tools::QuadAndTriangleDataAdapter<openvdb::Vec3s, openvdb::Vec3I> mesh(points,
+                                                                                    triangles);
+    auto transform = openvdb::math::Transform::createLinearTransform(h);
+    // One extra voxel on each band so that distances are exact where they are used.
+    const float exterior_voxels = float(options.exterior_band_mm / h + 1.0);
+    const float interior_voxels = float(options.interior_band_mm / h + 1.0);
+    grid.sdf = openvdb::tools::meshToVolume<openvdb::FloatGrid>(
+        vdb_interrupter, mesh, *transform, exterior_voxels, interior_voxels, 0, &closest_triangle);
+    if (interrupter.wasInterrupted()) throw CancelledError("cancelled while voxelizing");
+  }
   grid.sdf->setName("signed_distance_mm");
 
   // Surface voxels, collected per leaf in parallel and then put in (z, y, x) order so that
@@ -132,6 +297,7 @@ SolutionGrid voxelize(const Scene& scene, const WeldedMesh& welded, const Voxeli
   tbb::parallel_for(tbb::blocked_range<size_t>(0, surface.size(), 1024),
                     [&](const tbb::blocked_range<size_t>& range) {
                       openvdb::Int32Grid::ConstAccessor acc(closest_tree);
+                      openvdb::FloatGrid::ConstAccessor sdf(grid.sdf->tree());
                       for (size_t s = range.begin(); s != range.end(); ++s) {
                         const openvdb::Coord& c = surface[s];
                         const int tri = acc.getValue(c);
@@ -147,11 +313,20 @@ SolutionGrid voxelize(const Scene& scene, const WeldedMesh& welded, const Voxeli
                             centre, glm::dvec3(scene.positions[t.x]),
                             glm::dvec3(scene.positions[t.y]), glm::dvec3(scene.positions[t.z]));
                         sample.triangle = uint32_t(tri);
-                        sample.position = glm::vec3(bary.x * glm::dvec3(scene.positions[t.x]) +
-                                                    bary.y * glm::dvec3(scene.positions[t.y]) +
-                                                    bary.z * glm::dvec3(scene.positions[t.z]));
+                        const glm::dvec3 closest = bary.x * glm::dvec3(scene.positions[t.x]) +
+                                                   bary.y * glm::dvec3(scene.positions[t.y]) +
+                                                   bary.z * glm::dvec3(scene.positions[t.z]);
+                        sample.position = glm::vec3(closest);
                         sample.normal = surface_normal(scene, size_t(tri), glm::vec3(bary));
                         sample.target = surface_color(scene, size_t(tri), glm::vec3(bary));
+                        // On a closed hole or a sheet's face the surface is the repaired level
+                        // set's, not the triangle: the colour comes from the nearest triangle.
+                        if (repair && (repair->role[size_t(tri)] == TriangleRole::Sheet ||
+                                       glm::length(closest - centre) > h)) {
+                          const glm::dvec3 normal = level_set_normal(sdf, c);
+                          sample.position = glm::vec3(centre - double(sdf.getValue(c)) * normal);
+                          sample.normal = glm::vec3(normal);
+                        }
                       }
                     });
   interrupter.end();

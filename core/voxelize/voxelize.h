@@ -2,6 +2,7 @@
 // Voxelize (§5.1): OpenVDB level set of the welded mesh at the solution voxel size, with the
 // closest triangle per voxel, then one surface sample per surface voxel.
 #include "core/common/interrupter.h"
+#include "core/scene/mesh_repair.h"
 #include "core/scene/mesh_topology.h"
 #include "core/scene/scene.h"
 #include "core/voxelize/solution_grid.h"
@@ -13,6 +14,11 @@ struct VoxelizeOptions {
   double voxel_mm = 25.4 / 300.0;  ///< solution voxel size (300 DPI)
   double exterior_band_mm = 0.3;   ///< exact distances this far outside (clear coat + margin)
   double interior_band_mm = 0.3;   ///< ... and this deep inside
+  /// Inside-outside analysis of a mesh that is not one closed shell (null or not `needed`: the
+  /// mesh is watertight and OpenVDB's own sign is used). With it, the solid is where the
+  /// winding number is at least 1/2, united with the sheets thickened to `sheet_mm`, and the
+  /// level set is rebuilt from that solid's surface.
+  const MeshRepair* repair = nullptr;
 };
 
 /// Builds the level set and the surface samples (position, normal, target colour) of a scene

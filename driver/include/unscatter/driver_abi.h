@@ -73,7 +73,7 @@ typedef struct unscatter_job_settings {
   unscatter_up_axis up;            /* default UNSCATTER_UP_Y */
   uint64_t seed;                   /* Monte Carlo seed */
   int32_t threads;                 /* 0: all cores */
-  int32_t allow_open;              /* non-zero: print meshes that are not closed */
+  int32_t allow_open;              /* non-zero: close holes however wide (see sheet_mm) */
   const char* command_line;        /* recorded in the manifest; may be NULL */
   unscatter_message_fn on_message; /* warnings, one line each, no "warning:" prefix; may be NULL */
   void* message_user;
@@ -93,6 +93,13 @@ typedef struct unscatter_job_settings {
    * before it is allocated. Zero: the default (2e8 triangles, 2^28 pixels). */
   uint64_t max_triangles;
   uint64_t max_texture_pixels;
+  /* Meshes that are not closed are repaired by the winding number (holes closed, overlaps
+   * joined); open sheets of zero thickness print this thick [mm], texture on both faces.
+   * Zero: the default (1 mm); negative: sheets are left out. */
+  double sheet_mm;
+  /* Non-zero: a texture that cannot be found or decoded prints as its material's colour (with
+   * a warning) instead of failing the job. */
+  int32_t allow_missing_textures;
 } unscatter_job_settings;
 
 /* An image for in-memory meshes: 8-bit sRGB, row 0 at the top, 3 or 4 channels (alpha is
