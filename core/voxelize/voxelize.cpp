@@ -159,6 +159,11 @@ openvdb::FloatGrid::Ptr repaired_level_set(const Scene& scene, const WeldedMesh&
   for (size_t t = 0; t < welded.triangles.size(); ++t)
     if (repair.role[t] != TriangleRole::Sheet) volume_triangles.push_back(welded.triangles[t]);
   const WindingNumber winding(welded.points, volume_triangles);
+  // A voxel farther than a 4^3 block's diagonal (4 sqrt(3) h = 6.9 h) from every triangle shares
+  // one triangle-free ball with its block's corners; nearer, or where the corners come within
+  // kBlockMargin of 1/2 (a closing hole, the tree's error), it is evaluated itself.
+  const float block_clearance_mm = float(7.0 * h);
+  constexpr double kBlockMargin = 0.1;
   std::vector<openvdb::FloatTree::LeafNodeType*> leaves;
   field->tree().getNodes(leaves);
   tbb::parallel_for(
@@ -184,12 +189,43 @@ openvdb::FloatGrid::Ptr repaired_level_set(const Scene& scene, const WeldedMesh&
           const SurfaceMaterial& m = scene.materials[size_t(scene.triangle_material[tri])];
           return surface_alpha(scene, tri, glm::vec3(bary)) < m.alpha_cutoff;
         };
+        auto winding_at = [&](const openvdb::Coord& c) {
+          return winding(glm::dvec3(c.x(), c.y(), c.z()) * h);
+        };
         for (size_t l = range.begin(); l != range.end(); ++l) {
           if (interrupter.wasInterrupted()) return;
+          // Far from every triangle the winding number is harmonic, so a voxel takes the side
+          // of its 4^3 block when all eight corners agree with a margin; the corners, a lattice
+          // of 3^3 points per leaf, are evaluated once and only when needed.
+          const openvdb::Coord origin = leaves[l]->origin();
+          double corner[3][3][3];
+          bool corners_known = false;
+          auto side_from_block = [&](const openvdb::Coord& c) -> int {
+            if (!corners_known) {
+              for (int i = 0; i < 3; ++i)
+                for (int j = 0; j < 3; ++j)
+                  for (int k = 0; k < 3; ++k)
+                    corner[i][j][k] = winding_at(origin.offsetBy(4 * i, 4 * j, 4 * k));
+              corners_known = true;
+            }
+            const int bx = (c.x() - origin.x()) / 4, by = (c.y() - origin.y()) / 4,
+                      bz = (c.z() - origin.z()) / 4;
+            double lo = 1e30, hi = -1e30;
+            for (int i = 0; i < 2; ++i)
+              for (int j = 0; j < 2; ++j)
+                for (int k = 0; k < 2; ++k) {
+                  lo = std::min(lo, corner[bx + i][by + j][bz + k]);
+                  hi = std::max(hi, corner[bx + i][by + j][bz + k]);
+                }
+            if (lo > 0.5 + kBlockMargin) return -1;  // inside
+            if (hi < 0.5 - kBlockMargin) return 1;   // outside
+            return 0;
+          };
           for (auto it = leaves[l]->beginValueOn(); it; ++it) {
             const openvdb::Coord c = it.getCoord();
-            const double w = winding(glm::dvec3(c.x(), c.y(), c.z()) * h);
-            float f = w >= 0.5 ? -*it : *it;
+            int side = *it > block_clearance_mm ? side_from_block(c) : 0;
+            if (side == 0) side = winding_at(c) >= 0.5 ? -1 : 1;
+            float f = side < 0 ? -*it : *it;
             if (sheet_access && sheet_access->isValueOn(c) && !cut_away(c))
               f = std::min(f, float(sheet_access->getValue(c) - half_sheet));
             it.setValue(f);
