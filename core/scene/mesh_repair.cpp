@@ -122,7 +122,6 @@ std::string MeshRepair::summary() const {
           " triangles of open sheets (--sheet-mm 0)");
     }
   }
-  if (text.empty() && pieces > 1) add("joined " + std::to_string(pieces) + " pieces");
   return text;
 }
 

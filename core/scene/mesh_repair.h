@@ -31,7 +31,8 @@ struct MeshRepair {
   double sheet_mm = 0.0;           ///< thickness of sheets
   size_t pieces = 0;               ///< connected pieces of the mesh
 
-  /// One line for the job's report and warnings: what was repaired ("" when nothing).
+  /// One line for the job's report and warnings: what was repaired ("" when nothing was, as
+  /// for separate closed pieces, which the winding number unites as they are).
   std::string summary() const;
 };
 
