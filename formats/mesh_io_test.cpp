@@ -546,8 +546,9 @@ TEST(MeshIoGltf, AlphaModeMaskKeepsItsCutoffAndBlendWarns) {
   const Scene blend = load_gltf(dir.path / "blend.gltf", diagnostics);
   EXPECT_FALSE(masked(blend, 0));
   ASSERT_EQ(diagnostics.warnings().size(), 1u);
-  EXPECT_TRUE(contains(diagnostics.warnings()[0], "blend.gltf: material 0: alphaMode BLEND is "
-                                                  "printed opaque"))
+  EXPECT_TRUE(contains(diagnostics.warnings()[0],
+                       "blend.gltf: material 0: alphaMode BLEND is "
+                       "printed opaque"))
       << diagnostics.warnings()[0];
 }
 
