@@ -20,7 +20,12 @@ LoadedDriver::~LoadedDriver() {
 }
 
 std::unique_ptr<LoadedDriver> load_driver(const std::filesystem::path& library) {
-  void* handle = dlopen(library.c_str(), RTLD_NOW | RTLD_LOCAL);
+  // RTLD_NODELETE: a driver's code runs on TBB's worker threads and registers thread-local and
+  // static objects with the runtime, and the command line closes its drivers from a static
+  // destructor, while libraries the driver uses are being torn down; unmapping the code then
+  // can crash the process after the job is written (seen once in CI). Hosts keep native
+  // plug-ins mapped until the process ends.
+  void* handle = dlopen(library.c_str(), RTLD_NOW | RTLD_LOCAL | RTLD_NODELETE);
   if (!handle) {
     const char* why = dlerror();
     throw Error(library.string() + ": cannot load driver (" + (why ? why : "unknown") + ")");

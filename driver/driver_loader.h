@@ -10,7 +10,8 @@
 
 namespace unscatter {
 
-/// A loaded driver library. Unloads on destruction.
+/// A loaded driver library. Its handle is closed on destruction; the code stays mapped until the
+/// process ends (RTLD_NODELETE).
 class LoadedDriver {
  public:
   LoadedDriver(void* handle, const unscatter_driver_v1* table, std::filesystem::path path);
