@@ -1,5 +1,6 @@
 #pragma once
-// Progress on the terminal: a bar with the stage name on a tty, plain lines otherwise.
+// Progress on the terminal: a bar with the stage name on a tty, plain lines otherwise, each
+// with an estimate of the stage's time left.
 #include <chrono>
 #include <cstdio>
 #include <mutex>
@@ -23,6 +24,8 @@ class CliProgress : public Interrupter {
 
  private:
   void draw(int percent);
+  /// " (about N s left)" from the stage's rate so far; empty while too early to tell.
+  std::string time_left(int percent) const;
   mutable std::mutex mutex_;
   bool tty_;
   bool quiet_;

@@ -46,6 +46,9 @@ JobSettings job_settings_from_abi(const unscatter_job_settings& s) {
     }
     settings.model_limits.allow_missing_textures = s.allow_missing_textures != 0;
   }
+  if (s.struct_size >=
+      offsetof(unscatter_job_settings, reference_export) + sizeof s.reference_export)
+    settings.reference_export = s.reference_export != 0;
   if (s.struct_size >= offsetof(unscatter_job_settings, report) + sizeof s.report) {
     if (s.converged_de < 0.0) settings.refine.converged_delta_e = 0.0;
     if (s.converged_de > 0.0) settings.refine.converged_delta_e = s.converged_de;

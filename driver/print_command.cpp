@@ -123,6 +123,9 @@ CLI::App* add_print_command(CLI::App& app, PrintArgs& args) {
                    "Paths per sample and channel of the report's predictions")
       ->check(CLI::Range(uint64_t(2), uint64_t(1) << 20))
       ->capture_default_str();
+  print->add_flag("--reference-export", args.reference_export,
+                  "Export as before the fast export (every voxel sampled, level-6 PNGs): the "
+                  "same slice pixels, slower; the baseline of the export benchmark");
   print->add_flag("--resume", args.resume,
                   "Continue a killed compensate job from its last finished iteration (the "
                   "checkpoint in OUT.partial/); refused when the model, profile or settings "
@@ -196,6 +199,7 @@ int run_print(const PrintArgs& args, const std::string& command_line) {
   settings.force = args.force ? 1 : 0;
   settings.threads = args.threads;
   settings.allow_open = args.allow_open ? 1 : 0;
+  settings.reference_export = args.reference_export ? 1 : 0;
   settings.sheet_mm = args.sheet_mm > 0.0 ? args.sheet_mm : -1.0;
   settings.allow_missing_textures = args.limits.allow_missing_textures ? 1 : 0;
   settings.max_triangles = args.limits.max_triangles;

@@ -35,6 +35,7 @@ struct PrintArgs {
   int threads = 0;
   bool force = false;
   bool allow_open = false;
+  bool reference_export = false;
   double sheet_mm = kDefaultSheetMm;
   ModelLimits limits;
   bool quiet = false;

@@ -261,6 +261,7 @@ nlohmann::json settings_json(const JobSettings& s) {
             {"allow_missing_textures", s.model_limits.allow_missing_textures}}},
           {"seed", s.seed},
           {"direct_shell_mm", s.direct_shell_mm},
+          {"reference_export", s.reference_export},
           {"compensation_depth_mm", s.compensation_depth_mm},
           {"refine",
            {{"iterations", s.refine.iterations},
@@ -325,7 +326,9 @@ PrintJobResult PrintJob::export_to(const std::string& format_id, const fs::path&
   PartialFolderGuard guard(partial);
 
   const JobState& job = *prepared_;
-  OutputTarget target{partial, stem_, &profile_, job.printer};
+  OutputTarget target{
+      partial, stem_, &profile_, job.printer,
+      settings_.reference_export ? PngCompression::Reference : PngCompression::Runs};
   std::unique_ptr<SliceWriter> writer = format.create(target);
   // Counts per slice, summed in slice order afterwards: the totals never depend on scheduling.
   std::vector<std::vector<uint64_t>> counts(size_t(job.printer.nz),

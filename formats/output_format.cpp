@@ -15,7 +15,8 @@ namespace fs = std::filesystem;
 class VoxelPrintSliceWriter : public SliceWriter {
  public:
   explicit VoxelPrintSliceWriter(const OutputTarget& target)
-      : writer_(target.job_folder / "slices", target.stem, *target.profile, target.printer.nz),
+      : writer_(target.job_folder / "slices", target.stem, *target.profile, target.printer.nz,
+                target.compression),
         target_(target) {
     fs::create_directories(target.job_folder / "slices");
   }
@@ -45,7 +46,7 @@ class GcvfSliceWriter : public SliceWriter {
     fs::create_directories(scratch_);
   }
   void write(const MaterialSlice& slice) override {
-    write_png(layer_path(slice.index), slice_to_image(slice, *target_.profile));
+    write_slice_png(layer_path(slice.index), slice, *target_.profile, target_.compression);
   }
   void finish(const std::vector<uint64_t>& material_voxels) override {
     std::vector<fs::path> layers;

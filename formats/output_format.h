@@ -11,6 +11,7 @@
 
 #include "core/halftone/printer_slices.h"
 #include "core/profile/printer_profile.h"
+#include "formats/png_image.h"
 
 namespace unscatter {
 
@@ -20,6 +21,7 @@ struct OutputTarget {
   std::string stem;                  ///< the model file's name without extension
   const PrinterProfile* profile = nullptr;
   PrinterGrid printer;
+  PngCompression compression = PngCompression::Runs;  ///< how slice PNGs are deflated
 };
 
 /// Receives the slices of one job and writes them in one format.

@@ -1,11 +1,16 @@
 #include "formats/png_image.h"
 
 #include <png.h>
+#include <zlib.h>
 
+#include <algorithm>
 #include <cstdio>
+#include <cstring>
+#include <functional>
 #include <memory>
 
 #include "core/common/error.h"
+#include "formats/run_deflate.h"
 
 namespace unscatter {
 namespace {
@@ -23,9 +28,11 @@ using File = std::unique_ptr<FILE, FileCloser>;
   png_longjmp(png, 1);
 }
 
-}  // namespace
-
-void write_png(const std::filesystem::path& path, const RgbImage& image) {
+// Writes an RGB PNG whose row y (3 bytes a pixel) `row_at(y)` gives, rows in order.
+void write_rgb_rows(const std::filesystem::path& path, int width, int height,
+                    uint32_t pixels_per_metre_x, uint32_t pixels_per_metre_y,
+                    PngCompression compression,
+                    const std::function<const png_byte*(int y)>& row_at) {
   File file(std::fopen(path.c_str(), "wb"));
   if (!file) throw OutputError(path.string() + ": cannot create file");
   png_structp png = png_create_write_struct(PNG_LIBPNG_VER_STRING, nullptr, png_fail, nullptr);
@@ -34,29 +41,145 @@ void write_png(const std::filesystem::path& path, const RgbImage& image) {
     png_destroy_write_struct(&png, &info);
     throw OutputError(path.string() + ": out of memory creating PNG");
   }
-  std::vector<png_bytep> rows(size_t(image.height));
-  for (int y = 0; y < image.height; ++y)
-    rows[size_t(y)] =
-        const_cast<png_bytep>(image.pixels.data() + size_t(y) * size_t(image.width) * 3);
   if (setjmp(png_jmpbuf(png))) {
     png_destroy_write_struct(&png, &info);
     throw OutputError(path.string() + ": writing PNG failed (disk full?)");
   }
   png_init_io(png, file.get());
-  // Slices are mostly large runs of few colours: no filter and fast deflate compress them well.
+  // Slices are mostly large runs of few colours: no filter; deflate by runs (or level 6).
   png_set_filter(png, 0, PNG_FILTER_NONE);
-  png_set_compression_level(png, 6);
-  png_set_IHDR(png, info, png_uint_32(image.width), png_uint_32(image.height), 8,
-               PNG_COLOR_TYPE_RGB, PNG_INTERLACE_NONE, PNG_COMPRESSION_TYPE_DEFAULT,
-               PNG_FILTER_TYPE_DEFAULT);
-  if (image.pixels_per_metre_x > 0 && image.pixels_per_metre_y > 0)
-    png_set_pHYs(png, info, image.pixels_per_metre_x, image.pixels_per_metre_y,
-                 PNG_RESOLUTION_METER);
+  if (compression == PngCompression::Rle) {
+    png_set_compression_strategy(png, Z_RLE);
+    png_set_compression_level(png, 1);
+  } else {
+    png_set_compression_level(png, 6);
+  }
+  png_set_IHDR(png, info, png_uint_32(width), png_uint_32(height), 8, PNG_COLOR_TYPE_RGB,
+               PNG_INTERLACE_NONE, PNG_COMPRESSION_TYPE_DEFAULT, PNG_FILTER_TYPE_DEFAULT);
+  if (pixels_per_metre_x > 0 && pixels_per_metre_y > 0)
+    png_set_pHYs(png, info, pixels_per_metre_x, pixels_per_metre_y, PNG_RESOLUTION_METER);
   png_write_info(png, info);
-  png_write_image(png, rows.data());
+  for (int y = 0; y < height; ++y) png_write_row(png, const_cast<png_bytep>(row_at(y)));
   png_write_end(png, info);
   png_destroy_write_struct(&png, &info);
   if (std::fflush(file.get()) != 0) throw OutputError(path.string() + ": writing PNG failed");
+}
+
+void put_u32(std::vector<uint8_t>& out, uint32_t v) {
+  for (int shift = 24; shift >= 0; shift -= 8) out.push_back(uint8_t(v >> shift));
+}
+
+// Appends a PNG chunk: length, type, data, CRC of type and data.
+void put_chunk(std::vector<uint8_t>& out, const char* type, const uint8_t* data, size_t size) {
+  put_u32(out, uint32_t(size));
+  const size_t start = out.size();
+  out.insert(out.end(), type, type + 4);
+  out.insert(out.end(), data, data + size);
+  put_u32(out, uint32_t(crc32(0L, out.data() + start, uInt(out.size() - start))));
+}
+
+// The label PNG through RunDeflater: the zlib stream's Adler-32 is of the RGB rows (with their
+// filter byte), computed once per distinct row and combined for repeats.
+void write_label_png_runs(const std::filesystem::path& path, const uint8_t* labels, int width,
+                          int height, const LabelPalette& palette, uint32_t pixels_per_metre_x,
+                          uint32_t pixels_per_metre_y) {
+  // Each row: its filter byte, then per run of one label that colour's three bytes as literals
+  // and the rest as repeats of the pixel before; a row like the one above repeats its tokens.
+  RunDeflater deflater;
+  const size_t row_bytes = 1 + 3 * size_t(width);
+  std::vector<uint8_t> rgb(row_bytes, 0);  // filter byte 0, then the row's colours
+  uint32_t adler = uint32_t(adler32(0L, Z_NULL, 0));
+  uint32_t row_adler = 0;
+  const uint8_t* previous = nullptr;
+  size_t previous_begin = 0, previous_end = 0;
+  for (int y = 0; y < height; ++y) {
+    const uint8_t* line = labels + size_t(y) * size_t(width);
+    if (previous && std::memcmp(previous, line, size_t(width)) == 0) {
+      const size_t begin = deflater.tokens();
+      deflater.append_copy(previous_begin, previous_end);
+      previous_begin = begin;
+      previous_end = deflater.tokens();
+      adler = uint32_t(adler32_combine(adler, row_adler, z_off_t(row_bytes)));
+      continue;
+    }
+    // The zlib checksum is of the RGB bytes: computed once per distinct row.
+    for (int x = 0; x < width; ++x)
+      std::memcpy(&rgb[1 + 3 * size_t(x)], palette[line[x]].data(), 3);
+    row_adler = uint32_t(adler32(adler32(0L, Z_NULL, 0), rgb.data(), uInt(row_bytes)));
+    adler = uint32_t(adler32_combine(adler, row_adler, z_off_t(row_bytes)));
+    previous = line;
+    previous_begin = deflater.tokens();
+    deflater.literal(0);
+    for (int x = 0; x < width;) {
+      int end = x + 1;
+      while (end < width && line[end] == line[x]) ++end;
+      const auto& colour = palette[line[x]];
+      for (int c = 0; c < 3; ++c) deflater.literal(colour[size_t(c)]);
+      deflater.repeat_pixel(3 * size_t(end - x - 1));
+      x = end;
+    }
+    previous_end = deflater.tokens();
+  }
+  std::vector<uint8_t> stream = {0x78, 0x01};  // zlib header: deflate, 32 kB window
+  const std::vector<uint8_t> deflated = deflater.finish();
+  stream.insert(stream.end(), deflated.begin(), deflated.end());
+  put_u32(stream, adler);
+
+  std::vector<uint8_t> file = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1A, '\n'};
+  std::vector<uint8_t> header;
+  put_u32(header, uint32_t(width));
+  put_u32(header, uint32_t(height));
+  header.insert(header.end(), {8, 2, 0, 0, 0});  // 8-bit RGB, deflate, filter 0, no interlace
+  put_chunk(file, "IHDR", header.data(), header.size());
+  if (pixels_per_metre_x > 0 && pixels_per_metre_y > 0) {
+    std::vector<uint8_t> phys;
+    put_u32(phys, pixels_per_metre_x);
+    put_u32(phys, pixels_per_metre_y);
+    phys.push_back(1);  // unit: metre
+    put_chunk(file, "pHYs", phys.data(), phys.size());
+  }
+  put_chunk(file, "IDAT", stream.data(), stream.size());
+  put_chunk(file, "IEND", nullptr, 0);
+  File out(std::fopen(path.c_str(), "wb"));
+  if (!out) throw OutputError(path.string() + ": cannot create file");
+  if (std::fwrite(file.data(), 1, file.size(), out.get()) != file.size() ||
+      std::fflush(out.get()) != 0)
+    throw OutputError(path.string() + ": writing PNG failed (disk full?)");
+}
+
+}  // namespace
+
+void write_png(const std::filesystem::path& path, const RgbImage& image) {
+  write_rgb_rows(path, image.width, image.height, image.pixels_per_metre_x,
+                 image.pixels_per_metre_y, PngCompression::Reference,
+                 [&](int y) { return image.pixels.data() + size_t(y) * size_t(image.width) * 3; });
+}
+
+void write_label_png(const std::filesystem::path& path, const uint8_t* labels, int width,
+                     int height, const LabelPalette& palette, uint32_t pixels_per_metre_x,
+                     uint32_t pixels_per_metre_y, PngCompression compression) {
+  if (compression == PngCompression::Runs) {
+    write_label_png_runs(path, labels, width, height, palette, pixels_per_metre_x,
+                         pixels_per_metre_y);
+    return;
+  }
+  std::vector<png_byte> row(size_t(width) * 3);
+  const uint8_t* previous = nullptr;
+  write_rgb_rows(path, width, height, pixels_per_metre_x, pixels_per_metre_y, compression,
+                 [&](int y) {
+                   // Slices repeat rows (empty ones above all): convert only new ones.
+                   const uint8_t* line = labels + size_t(y) * size_t(width);
+                   if (previous && std::memcmp(previous, line, size_t(width)) == 0)
+                     return row.data();
+                   previous = line;
+                   for (int x = 0; x < width; ++x) {
+                     const auto& colour = palette[line[x]];
+                     row[3 * size_t(x) + 0] = colour[0];
+                     row[3 * size_t(x) + 1] = colour[1];
+                     row[3 * size_t(x) + 2] = colour[2];
+                   }
+                   return row.data();
+                 });
 }
 
 RgbImage read_png(const std::filesystem::path& path) {

@@ -1,5 +1,6 @@
 #pragma once
 // 8-bit RGB PNG files with their physical pixel size (pHYs), through libpng.
+#include <array>
 #include <cstdint>
 #include <filesystem>
 #include <vector>
@@ -18,6 +19,24 @@ struct RgbImage {
 /// Writes an 8-bit RGB PNG with a pHYs chunk in pixels per metre. Throws OutputError naming the
 /// file when it cannot be written.
 void write_png(const std::filesystem::path& path, const RgbImage& image);
+/// How a PNG's pixels are deflated.
+enum class PngCompression {
+  Reference,  ///< zlib level 6, default strategy: what slices used before the fast export
+  Rle,        ///< zlib level 1, run-length strategy (Z_RLE)
+  /// Deflated by the labels' runs without zlib's search (label images only): fixed codes, each
+  /// run one pixel of literals and matches one pixel back; cost per run (BENCHMARKS.md).
+  Runs,
+};
+
+/// One RGB colour per 8-bit label.
+using LabelPalette = std::array<std::array<uint8_t, 3>, 256>;
+
+/// Writes `labels` (`width` x `height`, row 0 at the top) as an 8-bit RGB PNG, each pixel the
+/// colour `palette` gives its label, converting a row at a time (none with Runs). Throws
+/// OutputError naming the file when it cannot be written.
+void write_label_png(const std::filesystem::path& path, const uint8_t* labels, int width,
+                     int height, const LabelPalette& palette, uint32_t pixels_per_metre_x,
+                     uint32_t pixels_per_metre_y, PngCompression compression);
 /// Reads an 8-bit RGB PNG (palette and grey are expanded to RGB, alpha dropped). Throws
 /// InputError naming the file when it cannot be read.
 RgbImage read_png(const std::filesystem::path& path);

@@ -6,8 +6,12 @@
 namespace unscatter {
 
 VoxelPrintWriter::VoxelPrintWriter(std::filesystem::path folder, std::string stem,
-                                   const PrinterProfile& profile, int slice_count)
-    : folder_(std::move(folder)), stem_(std::move(stem)), profile_(profile) {
+                                   const PrinterProfile& profile, int slice_count,
+                                   PngCompression compression)
+    : folder_(std::move(folder)),
+      stem_(std::move(stem)),
+      profile_(profile),
+      compression_(compression) {
   digits_ = std::max(4, int(std::to_string(slice_count).size()));
 }
 
@@ -35,8 +39,26 @@ RgbImage slice_to_image(const MaterialSlice& slice, const PrinterProfile& profil
   return image;
 }
 
+LabelPalette label_palette(const PrinterProfile& profile) {
+  LabelPalette palette{};
+  for (size_t m = 0; m < profile.materials.size() && m < kEmptyVoxel; ++m)
+    palette[m] = profile.materials[m].label;
+  return palette;
+}
+
+void write_slice_png(const std::filesystem::path& path, const MaterialSlice& slice,
+                     const PrinterProfile& profile, PngCompression compression) {
+  if (compression == PngCompression::Reference) {
+    write_png(path, slice_to_image(slice, profile));
+    return;
+  }
+  write_label_png(path, slice.labels.data(), slice.width, slice.height, label_palette(profile),
+                  dpi_to_pixels_per_metre(profile.dpi_x), dpi_to_pixels_per_metre(profile.dpi_y),
+                  compression);
+}
+
 void VoxelPrintWriter::write(const MaterialSlice& slice) const {
-  write_png(slice_path(slice.index), slice_to_image(slice, profile_));
+  write_slice_png(slice_path(slice.index), slice, profile_, compression_);
 }
 
 }  // namespace unscatter

@@ -186,23 +186,35 @@ TEST(ErrorDiffusion, HandComputedSliceTellsTheSchemeFromItsMutations) {
   }
 }
 
-// Beyond the tiny slice: the real code equals the reference on a random slice with fixed
-// pixels and two regions, choice for choice; and on the same slice every mutation differs.
-TEST(ErrorDiffusion, MatchesTheReferenceOnARandomSliceWithRegions) {
-  std::mt19937 rng(11);
+// Random mixtures (each summing to 1) in an empty frame, a ring (region 1) and a core
+// (region 2) of the given centre and radii [pixels].
+struct Ring {
+  double cx, cy, outer, inner;
+};
+void ring_slice(int w, int h, Ring ring, unsigned seed, std::vector<Cmykw>& desired,
+                std::vector<uint8_t>& region) {
+  std::mt19937 rng(seed);
   std::uniform_real_distribution<float> u(0.0f, 1.0f);
-  const int w = 57, h = 38;  // odd width: a serpentine row ends on the other edge
-  std::vector<Cmykw> desired(size_t(w * h));
-  std::vector<uint8_t> region(size_t(w * h));
+  desired.assign(size_t(w * h), Cmykw{});
+  region.assign(size_t(w * h), 0);
   for (int y = 0; y < h; ++y)
     for (int x = 0; x < w; ++x) {
       const size_t p = size_t(y * w + x);
       float sum = 0;
       for (auto& f : desired[p]) sum += (f = u(rng));
       for (auto& f : desired[p]) f /= sum;
-      const double r = std::hypot(x - 28.0, y - 19.0);
-      region[p] = r > 17.0 ? 0 : (r > 12.0 ? 1 : 2);  // an empty frame, a ring, a core
+      const double r = std::hypot(x - ring.cx, y - ring.cy);
+      region[p] = r > ring.outer ? 0 : (r > ring.inner ? 1 : 2);
     }
+}
+
+// Beyond the tiny slice: the real code equals the reference on a random slice with fixed
+// pixels and two regions, choice for choice; and on the same slice every mutation differs.
+TEST(ErrorDiffusion, MatchesTheReferenceOnARandomSliceWithRegions) {
+  const int w = 57, h = 38;  // odd width: a serpentine row ends on the other edge
+  std::vector<Cmykw> desired;
+  std::vector<uint8_t> region;
+  ring_slice(w, h, {28.0, 19.0, 17.0, 12.0}, 11, desired, region);
   std::vector<uint8_t> chosen;
   diffuse_errors(w, h, desired, region, chosen);
   ASSERT_EQ(chosen.size(), desired.size());
@@ -334,6 +346,36 @@ TEST(ErrorDiffusion, EveryPixelGetsExactlyOneMaterialAndResultIsDeterministic) {
   ASSERT_EQ(a.size(), size_t(w * h));
   EXPECT_EQ(a, b);
   for (uint8_t m : a) EXPECT_LT(m, kMixingMaterials);
+}
+
+// The span form visits only each row's region pixels: on a slice whose region is a ring and a
+// core inside an empty frame (rows of different extents, some empty), with the tightest spans,
+// it chooses exactly what the whole-row form chooses.
+TEST(ErrorDiffusion, RowSpansChooseWhatWholeRowsChoose) {
+  const int w = 61, h = 44;
+  std::vector<Cmykw> desired;
+  std::vector<uint8_t> region;
+  ring_slice(w, h, {30.0, 20.0, 18.0, 11.0}, 23, desired, region);
+  std::vector<PixelSpan> spans(static_cast<size_t>(h));
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x) {
+      if (region[size_t(y * w + x)] == 0) continue;
+      PixelSpan& s = spans[size_t(y)];
+      if (s.begin >= s.end) s.begin = x;
+      s.end = x + 1;
+    }
+  ASSERT_EQ(spans[0].begin, spans[0].end) << "the test needs rows without region pixels";
+  std::vector<uint8_t> whole;
+  diffuse_errors(w, h, desired, region, whole);
+  std::vector<uint8_t> by_span(desired.size(), 0);
+  diffuse_errors(w, h, desired.data(), region.data(), spans.data(), by_span.data());
+  EXPECT_EQ(first_difference(by_span, whole), -1) << "first pixel where the span form differs";
+  // Spans that miss region pixels change the result: the test sees the spans.
+  for (PixelSpan& s : spans)
+    if (s.begin < s.end) ++s.begin;
+  std::vector<uint8_t> clipped(desired.size(), 0);
+  diffuse_errors(w, h, desired.data(), region.data(), spans.data(), clipped.data());
+  EXPECT_NE(first_difference(clipped, whole), -1);
 }
 
 }  // namespace

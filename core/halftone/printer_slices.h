@@ -43,6 +43,9 @@ struct HalftoneOptions {
   /// Printer voxels deeper than this below the surface are white whatever the solution says
   /// (the direct mode's 0.1 mm shell, cut at printer resolution); infinity: use the solution.
   double colored_shell_mm = std::numeric_limits<double>::infinity();
+  /// Sample both grids at every printer voxel and diffuse over whole slices, as before the
+  /// plane caches (the same labels, slower): the baseline of the export benchmark.
+  bool reference_sampling = false;
 };
 
 /// Receives each finished slice. Called from worker threads, for distinct slices concurrently

@@ -160,6 +160,7 @@ JobState prepare_job(Scene scene, const PrinterProfile& profile, const JobSettin
       job.correspondences, compensate ? job.mapped_targets : job.grid.targets(), shell_support);
   job.refine.values = job.solution;
   if (!compensate) job.halftone.colored_shell_mm = settings.direct_shell_mm;
+  job.halftone.reference_sampling = settings.reference_export;
   job.done |= kStepInitialized;
   interrupter.end();
   return job;

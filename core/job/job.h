@@ -52,6 +52,9 @@ struct JobSettings {
   RefineLoopSettings refine;           ///< the loop (compensate mode)
   bool report = false;  ///< predict and report also in direct mode (compensate always does)
   std::uint64_t report_spp = 128;  ///< paths per sample and channel of the report's predictions
+  /// Export as before the fast export (per-voxel sampling, level-6 PNGs): the same slice
+  /// pixels, slower; the export benchmark's baseline.
+  bool reference_export = false;
 };
 
 /// Holes wider than this fraction of the model's longest side are refused unless allow_open:

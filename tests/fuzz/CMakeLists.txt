@@ -24,6 +24,7 @@ add_library(unscatter_fuzz_io STATIC
   ${PROJECT_SOURCE_DIR}/formats/mesh_3mf.cpp
   ${PROJECT_SOURCE_DIR}/formats/mesh_vrml.cpp
   ${PROJECT_SOURCE_DIR}/formats/png_image.cpp
+  ${PROJECT_SOURCE_DIR}/formats/run_deflate.cpp
   ${PROJECT_SOURCE_DIR}/formats/chart_json.cpp
   ${PROJECT_SOURCE_DIR}/formats/profile_json.cpp
   ${PROJECT_SOURCE_DIR}/formats/profile_bundle.cpp
