@@ -100,7 +100,7 @@ typedef struct unscatter_job_settings {
   /* Non-zero: a texture that cannot be found or decoded prints as its material's colour (with
    * a warning) instead of failing the job. */
   int32_t allow_missing_textures;
-  /* Non-zero: export with the per-voxel halftoning and level-6 PNG deflate of 0.x, the
+  /* Non-zero: export with the per-voxel halftoning and level-6 PNG deflate used before, the
    * baseline of the export benchmark (the same slice pixels, slower, other PNG bytes). */
   int32_t reference_export;
 } unscatter_job_settings;
