@@ -65,6 +65,11 @@ void write_rgb_rows(const std::filesystem::path& path, int width, int height,
   if (std::fflush(file.get()) != 0) throw OutputError(path.string() + ": writing PNG failed");
 }
 
+// The colours of `width` labels, 3 bytes each, into `rgb`.
+void labels_to_rgb(const uint8_t* labels, int width, const LabelPalette& palette, uint8_t* rgb) {
+  for (int x = 0; x < width; ++x) std::memcpy(rgb + 3 * size_t(x), palette[labels[x]].data(), 3);
+}
+
 void put_u32(std::vector<uint8_t>& out, uint32_t v) {
   for (int shift = 24; shift >= 0; shift -= 8) out.push_back(uint8_t(v >> shift));
 }
@@ -103,8 +108,7 @@ void write_label_png_runs(const std::filesystem::path& path, const uint8_t* labe
       continue;
     }
     // The zlib checksum is of the RGB bytes: computed once per distinct row.
-    for (int x = 0; x < width; ++x)
-      std::memcpy(&rgb[1 + 3 * size_t(x)], palette[line[x]].data(), 3);
+    labels_to_rgb(line, width, palette, rgb.data() + 1);
     row_adler = uint32_t(adler32(adler32(0L, Z_NULL, 0), rgb.data(), uInt(row_bytes)));
     adler = uint32_t(adler32_combine(adler, row_adler, z_off_t(row_bytes)));
     previous = line;
@@ -172,12 +176,7 @@ void write_label_png(const std::filesystem::path& path, const uint8_t* labels, i
                    if (previous && std::memcmp(previous, line, size_t(width)) == 0)
                      return row.data();
                    previous = line;
-                   for (int x = 0; x < width; ++x) {
-                     const auto& colour = palette[line[x]];
-                     row[3 * size_t(x) + 0] = colour[0];
-                     row[3 * size_t(x) + 1] = colour[1];
-                     row[3 * size_t(x) + 2] = colour[2];
-                   }
+                   labels_to_rgb(line, width, palette, row.data());
                    return row.data();
                  });
 }

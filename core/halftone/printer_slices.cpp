@@ -325,11 +325,11 @@ MaterialSlice cached_halftone_slice(const SolutionGrid& grid,
         std::memset(labels + first, cls == kCellClear ? clear : white_label, size_t(last - first));
         continue;
       }
+      // The cell's corners in BoxSampler's order: data[dx][dy][dz].
+      const size_t a = size_t(cy) * size_t(px) + size_t(cx), b = a + size_t(px);
+      float data[2][2][2] = {{{s0[a], s1[a]}, {s0[b], s1[b]}},
+                             {{s0[a + 1], s1[a + 1]}, {s0[b + 1], s1[b + 1]}}};
       for (int i = first; i < last; ++i) {
-        // The corners in BoxSampler's order: data[dx][dy][dz].
-        const size_t a = size_t(cy) * size_t(px) + size_t(cx), b = a + size_t(px);
-        float data[2][2][2] = {{{s0[a], s1[a]}, {s0[b], s1[b]}},
-                               {{s0[a + 1], s1[a + 1]}, {s0[b + 1], s1[b + 1]}}};
         const openvdb::Vec3R uvw(xs.fraction[size_t(i)], fy, fz);
         const double distance = openvdb::tools::BoxSampler::trilinearInterpolation(data, uvw);
         if (distance > coat) continue;
