@@ -3,12 +3,14 @@
 
 #include <tbb/global_control.h>
 #include <algorithm>
+#include <array>
 #include <cstddef>
 #include <cstdlib>
 #include <cstring>
 #include <memory>
 #include <mutex>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <string>
 
 #include "core/color/color.h"
@@ -16,6 +18,7 @@
 #include "core/common/thread_limit.h"
 #include "driver/job_settings.h"
 #include "driver/print_job.h"
+#include "driver/tray_job.h"
 #include "formats/output_format.h"
 #include "formats/profile_json.h"
 #include "unscatter/driver_abi.h"
@@ -23,6 +26,12 @@
 struct unscatter_job {
   std::unique_ptr<unscatter::Diagnostics> diagnostics;
   std::unique_ptr<unscatter::PrintJob> job;
+  int threads = 0;
+};
+
+struct unscatter_tray {
+  std::unique_ptr<unscatter::Diagnostics> diagnostics;
+  std::unique_ptr<unscatter::TrayJob> tray;
   int threads = 0;
 };
 
@@ -380,6 +389,70 @@ unscatter_status job_report(const unscatter_job* job, char** json, char** error)
 void job_free(unscatter_job* job) {
   delete job;
 }
+
+unscatter_status tray_create(const unscatter_tray_settings* s, unscatter_tray** out, char** error) {
+  return guarded(error, [&] {
+    if (!out) throw Error("tray_create: no tray pointer");
+    *out = nullptr;
+    if (!s || s->struct_size < sizeof(unscatter_tray_settings))
+      throw Error("tray settings missing or from an older ABI (struct_size)");
+    auto tray = std::make_unique<unscatter_tray>();
+    unscatter_message_fn on_message = s->on_message;
+    void* user = s->message_user;
+    tray->diagnostics = std::make_unique<Diagnostics>([on_message, user](const std::string& m) {
+      if (on_message) on_message(user, m.c_str());
+    });
+    tray->threads = s->threads;
+    tray->tray = std::make_unique<TrayJob>(*tray->diagnostics);
+    if (s->command_line) tray->tray->set_command_line(s->command_line);
+    *out = tray.release();
+  });
+}
+
+unscatter_status tray_add_part(unscatter_tray* tray, const unscatter_job* job,
+                               const double* position_mm, char** error) {
+  return guarded(error, [&] {
+    if (!tray || !tray->tray || !job || !job->job) throw Error("tray_add_part: no tray or job");
+    std::optional<std::array<double, 2>> at;
+    if (position_mm) at = std::array<double, 2>{position_mm[0], position_mm[1]};
+    tray->tray->add_part(*job->job, at);
+  });
+}
+
+unscatter_status tray_arrange(unscatter_tray* tray, double gap_mm, char** error) {
+  return guarded(error, [&] {
+    if (!tray || !tray->tray) throw Error("tray_arrange: no tray");
+    tray->tray->arrange(gap_mm);
+  });
+}
+
+unscatter_status tray_export(unscatter_tray* tray, const char* format, const char* out_dir,
+                             int force, unscatter_progress_fn progress, void* user,
+                             const volatile int* cancel, char** error) {
+  if (!tray || !tray->tray || !out_dir) {
+    set_error(error, "tray_export: no tray or no output folder");
+    return UNSCATTER_ERROR_ARGUMENT;
+  }
+  AbiInterrupter interrupter(progress, user, cancel);
+  return with_stage(interrupter, error, [&] {
+    auto limit = limit_threads(tray->threads);
+    tray->tray->export_to(format && *format ? format : "voxelprint", out_dir, force != 0,
+                          interrupter);
+  });
+}
+
+unscatter_status tray_manifest(const unscatter_tray* tray, char** json, char** error) {
+  return guarded(error, [&] {
+    if (!tray || !tray->tray) throw Error("tray_manifest: no tray");
+    if (tray->tray->manifest().is_null())
+      throw Error("tray_manifest: the tray has not been exported");
+    if (json) *json = copy_string(tray->tray->manifest().dump(2));
+  });
+}
+
+void tray_free(unscatter_tray* tray) {
+  delete tray;
+}
 void free_string(char* text) {
   std::free(text);
 }
@@ -404,6 +477,12 @@ const unscatter_driver_v1 kTable = {
     job_report,
     job_free,
     free_string,
+    tray_create,
+    tray_add_part,
+    tray_arrange,
+    tray_export,
+    tray_manifest,
+    tray_free,
 };
 
 }  // namespace

@@ -1,6 +1,7 @@
 #include "driver/job_settings.h"
 
 #include <algorithm>
+#include <cmath>
 #include <cstddef>
 
 #include "core/common/error.h"
@@ -49,6 +50,10 @@ JobSettings job_settings_from_abi(const unscatter_job_settings& s) {
   if (s.struct_size >=
       offsetof(unscatter_job_settings, reference_export) + sizeof s.reference_export)
     settings.reference_export = s.reference_export != 0;
+  if (s.struct_size >= offsetof(unscatter_job_settings, rotation_deg) + sizeof s.rotation_deg) {
+    if (!std::isfinite(s.rotation_deg)) throw InputError("--rotate-deg: must be a finite angle");
+    settings.placement.rotation_deg = s.rotation_deg;
+  }
   if (s.struct_size >= offsetof(unscatter_job_settings, report) + sizeof s.report) {
     if (s.converged_de < 0.0) settings.refine.converged_delta_e = 0.0;
     if (s.converged_de > 0.0) settings.refine.converged_delta_e = s.converged_de;

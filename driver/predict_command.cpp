@@ -72,6 +72,7 @@ PredictableJob prepare_predictable_job(ModelJobArgs args, Interrupter& interrupt
   std::filesystem::path model = args.input;
   std::optional<double> recorded_unit_mm;
   std::optional<glm::dvec3> recorded_scale;
+  double recorded_rotation_deg = 0.0;
   if (std::filesystem::is_directory(model)) {
     const std::filesystem::path manifest_path = model / "job.json";
     std::ifstream file(manifest_path);
@@ -122,6 +123,7 @@ PredictableJob prepare_predictable_job(ModelJobArgs args, Interrupter& interrupt
         const auto& scale = placement.at("scale");
         recorded_scale = glm::dvec3(scale.at(0).get<double>(), scale.at(1).get<double>(),
                                     scale.at(2).get<double>());
+        recorded_rotation_deg = placement.value("rotation_deg", 0.0);
       }
     } catch (const nlohmann::json::exception& e) {
       throw InputError(manifest_path.string() + ": " + e.what());
@@ -148,6 +150,7 @@ PredictableJob prepare_predictable_job(ModelJobArgs args, Interrupter& interrupt
   }
   abi.size_mm = args.size_mm;
   abi.up = parse_up(args.up);
+  abi.rotation_deg = recorded_rotation_deg;
   abi.allow_open = args.allow_open ? 1 : 0;
   abi.sheet_mm = args.sheet_mm > 0.0 ? args.sheet_mm : -1.0;
   abi.allow_missing_textures = args.limits.allow_missing_textures ? 1 : 0;

@@ -11,6 +11,7 @@
 
 #include "core/common/error.h"
 #include "driver/cli_progress.h"
+#include "driver/tray_file.h"
 
 namespace unscatter {
 namespace {
@@ -38,14 +39,16 @@ struct ProgressRelay {
   CliProgress* progress;
   std::string stage;
   bool open = false;
+  std::string prefix;  ///< names the part of a tray ("part 2/3 Duck.glb: ")
 };
 
 extern "C" void relay_progress(void* user, const char* stage, int percent) {
   auto* relay = static_cast<ProgressRelay*>(user);
-  if (!relay->open || relay->stage != stage) {
+  const std::string named = relay->prefix + stage;
+  if (!relay->open || relay->stage != named) {
     if (relay->open) relay->progress->end();
-    relay->stage = stage;
-    relay->progress->start(stage);
+    relay->stage = named;
+    relay->progress->start(named.c_str());
     relay->open = true;
   }
   if (percent >= 100) {
@@ -80,8 +83,22 @@ int report_failure(unscatter_status status, const unscatter_driver_v1& driver, c
 
 CLI::App* add_print_command(CLI::App& app, PrintArgs& args) {
   CLI::App* print = app.add_subcommand("print", "Turn a textured mesh into a printer slice stack");
-  print->add_option("model", args.model, "Model file (.glb, .gltf, .obj, .ply, .3mf, .wrl)")
-      ->required();
+  print->add_option("model", args.models,
+                    "Model file (.glb, .gltf, .obj, .ply, .3mf, .wrl); several are parts of one "
+                    "tray, arranged on it");
+  print->add_option("--job", args.job_file,
+                    "Tray job file (JSON): the parts, each with its model, units, scale or size, "
+                    "up axis, rotation, mode, position on the tray and count");
+  print->add_flag("--arrange", args.arrange,
+                  "Place the parts on the tray automatically (shelves along x, deepest first)");
+  print->add_option("--gap-mm", args.gap_mm, "Gap between arranged parts and to the tray's edges")
+      ->check(CLI::Range(0.0, 100.0))
+      ->capture_default_str();
+  print
+      ->add_option("--rotate-deg", args.rotate_deg,
+                   "Turn the model about the printer's z axis (degrees, counter-clockwise seen "
+                   "from above)")
+      ->capture_default_str();
   print->add_option("--profile", args.profile, "Printer profile name or JSON path")
       ->capture_default_str();
   print->add_option("--out", args.out, "Job folder to write")->required();
@@ -169,24 +186,37 @@ std::string join_command_line(int argc, char** argv) {
   return line;
 }
 
-int run_print(const PrintArgs& args, const std::string& command_line) {
-  const unscatter_driver_v1& driver = pick_driver(args.host);
-  CliProgress progress(args.quiet);
-  cancel_on_sigint();
+namespace {
 
-  unscatter_job_settings settings{};
+// The ABI settings of one job from the command line, with a tray file's part overriding what
+// it gives. The strings the ABI settings point into live beside them.
+struct PartSettings {
+  unscatter_job_settings abi{};
+  std::string profile, mode, out;
+};
+
+void fill_settings(const PrintArgs& args, const TrayFilePart* part, const std::string& profile,
+                   bool checkpoints, const std::string& command_line, CliProgress& progress,
+                   PartSettings& s) {
+  unscatter_job_settings& settings = s.abi;
+  settings = {};
   settings.struct_size = sizeof settings;
-  settings.profile = args.profile.c_str();
-  settings.mode = args.mode.c_str();
-  if (!args.units.empty()) settings.unit_mm = unit_to_mm(args.units);
-  if (!args.scale.empty()) {
-    const glm::dvec3 scale = parse_scale(args.scale);
-    settings.scale[0] = scale.x;
-    settings.scale[1] = scale.y;
-    settings.scale[2] = scale.z;
-  }
-  settings.size_mm = args.size_mm;
-  settings.up = parse_up(args.up);
+  s.profile = profile;
+  s.mode = part && part->mode ? *part->mode : args.mode;
+  s.out = args.out;
+  settings.profile = s.profile.c_str();
+  settings.mode = s.mode.c_str();
+  const std::string units = part && part->units ? *part->units : args.units;
+  if (!units.empty()) settings.unit_mm = unit_to_mm(units);
+  glm::dvec3 scale(0.0);
+  if (!args.scale.empty()) scale = parse_scale(args.scale);
+  if (part && part->scale) scale = *part->scale;
+  settings.scale[0] = scale.x;
+  settings.scale[1] = scale.y;
+  settings.scale[2] = scale.z;
+  settings.size_mm = part && part->size_mm ? *part->size_mm : args.size_mm;
+  settings.up = parse_up(part && part->up ? *part->up : args.up);
+  settings.rotation_deg = part && part->rotation_deg ? *part->rotation_deg : args.rotate_deg;
   settings.seed = args.seed;
   settings.iterations = args.iterations;
   settings.spp = uint32_t(args.spp);
@@ -194,8 +224,9 @@ int run_print(const PrintArgs& args, const std::string& command_line) {
   settings.converged_de = args.converged_de > 0.0 ? args.converged_de : -1.0;
   settings.report_spp = uint32_t(args.report_spp);
   settings.report = args.report ? 1 : 0;
-  settings.out_dir = args.out.c_str();
-  settings.resume = args.resume ? 1 : 0;
+  // Only a job of its own checkpoints into its folder; a tray's parts share one folder.
+  settings.out_dir = checkpoints ? s.out.c_str() : nullptr;
+  settings.resume = checkpoints && args.resume ? 1 : 0;
   settings.force = args.force ? 1 : 0;
   settings.threads = args.threads;
   settings.allow_open = args.allow_open ? 1 : 0;
@@ -207,14 +238,127 @@ int run_print(const PrintArgs& args, const std::string& command_line) {
   settings.command_line = command_line.c_str();
   settings.on_message = relay_message;
   settings.message_user = &progress;
+}
 
+void print_summary(const unscatter_driver_v1& driver, char* manifest_text, const PrintArgs& args,
+                   CliProgress& progress) {
+  if (manifest_text && !args.quiet) {
+    const auto manifest = nlohmann::json::parse(manifest_text);
+    progress.clear_line();
+    std::string parts;
+    if (manifest.contains("part_count"))
+      parts = ", " + std::to_string(manifest["part_count"].get<int>()) + " parts";
+    std::fprintf(stderr, "wrote %s (%s): %d slices of %d x %d voxels%s\n", args.out.c_str(),
+                 args.format.c_str(), manifest["slice_count"].get<int>(),
+                 manifest["voxels"][0].get<int>(), manifest["voxels"][1].get<int>(), parts.c_str());
+  }
+  driver.free_string(manifest_text);
+}
+
+// Several parts on one tray: each part's job is created and run in turn (its progress named
+// after it), then the tray places them and writes one job folder.
+int run_tray(const unscatter_driver_v1& driver, const PrintArgs& args,
+             const std::string& command_line, CliProgress& progress) {
+  if (!UNSCATTER_DRIVER_HAS(&driver, tray_free))
+    throw Error("driver " + std::string(driver.name()) +
+                " prints one model per job (its ABI revision has no trays)");
+  if (args.resume) throw InputError("--resume: tray jobs do not checkpoint; run them again");
+  TrayFile file;
+  if (!args.job_file.empty()) {
+    if (!args.models.empty())
+      throw InputError("--job: give the models in the job file, not on the command line");
+    file = read_tray_file(args.job_file);
+  } else {
+    for (const std::string& model : args.models) {
+      TrayFilePart part;
+      part.model = model;
+      file.parts.push_back(part);
+    }
+    file.arrange = true;  // several models on the command line have no positions of their own
+  }
+  const bool arrange = args.arrange || file.arrange;
+  if (!arrange)
+    for (size_t i = 0; i < file.parts.size(); ++i)
+      if (file.parts[i].positions_mm.empty())
+        throw InputError(args.job_file + ": parts[" + std::to_string(i) +
+                         "]: no position_mm (give one, or arrange: --arrange or \"arrange\": "
+                         "true)");
+  const std::string profile = file.profile.value_or(args.profile);
+
+  struct JobGuard {
+    const unscatter_driver_v1& driver;
+    std::vector<unscatter_job*> jobs;
+    unscatter_tray* tray = nullptr;
+    ~JobGuard() {
+      if (tray) driver.tray_free(tray);
+      for (unscatter_job* job : jobs) driver.job_free(job);
+    }
+  } owned{driver, {}, nullptr};
+  ProgressRelay relay{&progress, "", false, ""};
+  char* error = nullptr;
+  for (size_t i = 0; i < file.parts.size(); ++i) {
+    const TrayFilePart& part = file.parts[i];
+    PartSettings settings;
+    fill_settings(args, &part, profile, false, command_line, progress, settings);
+    unscatter_job* job = nullptr;
+    unscatter_status status =
+        driver.job_create_from_file(&settings.abi, part.model.string().c_str(), &job, &error);
+    if (status != UNSCATTER_OK) return report_failure(status, driver, error, progress);
+    owned.jobs.push_back(job);
+    relay.prefix = "part " + std::to_string(i + 1) + "/" + std::to_string(file.parts.size()) + " " +
+                   part.model.filename().string() + ": ";
+    status = driver.job_run(job, relay_progress, &relay, cancel_flag(), &error);
+    if (status != UNSCATTER_OK) return report_failure(status, driver, error, progress);
+  }
+  relay.prefix = "tray: ";
+
+  unscatter_tray_settings tray_settings{};
+  tray_settings.struct_size = sizeof tray_settings;
+  tray_settings.threads = args.threads;
+  tray_settings.command_line = command_line.c_str();
+  tray_settings.on_message = relay_message;
+  tray_settings.message_user = &progress;
+  unscatter_status status = driver.tray_create(&tray_settings, &owned.tray, &error);
+  for (size_t i = 0; status == UNSCATTER_OK && i < file.parts.size(); ++i)
+    for (int c = 0; status == UNSCATTER_OK && c < file.parts[i].count; ++c) {
+      const double* at = arrange || file.parts[i].positions_mm.empty()
+                             ? nullptr
+                             : file.parts[i].positions_mm[size_t(c)].data();
+      status = driver.tray_add_part(owned.tray, owned.jobs[i], at, &error);
+    }
+  if (status == UNSCATTER_OK && arrange)
+    status = driver.tray_arrange(owned.tray, file.gap_mm.value_or(args.gap_mm), &error);
+  if (status == UNSCATTER_OK)
+    status = driver.tray_export(owned.tray, args.format.c_str(), args.out.c_str(),
+                                args.force ? 1 : 0, relay_progress, &relay, cancel_flag(), &error);
+  if (status != UNSCATTER_OK) return report_failure(status, driver, error, progress);
+  char* manifest_text = nullptr;
+  driver.tray_manifest(owned.tray, &manifest_text, nullptr);
+  print_summary(driver, manifest_text, args, progress);
+  return 0;
+}
+
+}  // namespace
+
+int run_print(const PrintArgs& args, const std::string& command_line) {
+  const unscatter_driver_v1& driver = pick_driver(args.host);
+  CliProgress progress(args.quiet);
+  cancel_on_sigint();
+  if (args.models.empty() && args.job_file.empty())
+    throw InputError("print: give a model file (or several, or --job FILE)");
   if (std::filesystem::exists(args.out) && !args.force && !args.resume)
     throw OutputError(args.out + ": already exists (use --force to replace it)");
-  ProgressRelay relay{&progress, "", false};
+  if (!args.job_file.empty() || args.models.size() > 1 || args.arrange)
+    return run_tray(driver, args, command_line, progress);
+
+  PartSettings part_settings;
+  fill_settings(args, nullptr, args.profile, true, command_line, progress, part_settings);
+  const unscatter_job_settings& settings = part_settings.abi;
+  ProgressRelay relay{&progress, "", false, ""};
   char* error = nullptr;
   unscatter_job* job = nullptr;
   unscatter_status status =
-      driver.job_create_from_file(&settings, args.model.c_str(), &job, &error);
+      driver.job_create_from_file(&settings, args.models.front().c_str(), &job, &error);
   if (status != UNSCATTER_OK) return report_failure(status, driver, error, progress);
   status = driver.job_run(job, relay_progress, &relay, cancel_flag(), &error);
   if (status == UNSCATTER_OK)
@@ -225,14 +369,8 @@ int run_print(const PrintArgs& args, const std::string& command_line) {
     return report_failure(status, driver, error, progress);
   }
   char* manifest_text = nullptr;
-  if (driver.job_manifest(job, &manifest_text, nullptr) == UNSCATTER_OK && !args.quiet) {
-    const auto manifest = nlohmann::json::parse(manifest_text);
-    progress.clear_line();
-    std::fprintf(stderr, "wrote %s (%s): %d slices of %d x %d voxels\n", args.out.c_str(),
-                 args.format.c_str(), manifest["slice_count"].get<int>(),
-                 manifest["voxels"][0].get<int>(), manifest["voxels"][1].get<int>());
-  }
-  driver.free_string(manifest_text);
+  driver.job_manifest(job, &manifest_text, nullptr);
+  print_summary(driver, manifest_text, args, progress);
   driver.job_free(job);
   return 0;
 }

@@ -1,10 +1,12 @@
 #pragma once
-// `unscatter print MODEL --out DIR [options]`: the host side of a print job. It loads a driver
+// `unscatter print MODEL... --out DIR [options]` and `unscatter print --job tray.json --out DIR`:
+// the host side of a print job. It loads a driver
 // (driver/driver_loader.h), hands it the settings through the C ABI, relays its progress and
 // messages to the terminal and maps its status to the exit code. The host (driver/main.cpp)
 // adds the subcommand with add_print_command() and, when it was parsed, calls run_print().
 #include <cstdint>
 #include <string>
+#include <vector>
 
 #include "driver/command_common.h"
 
@@ -16,7 +18,11 @@ namespace unscatter {
 
 /// The options of `unscatter print` as the command line gives them.
 struct PrintArgs {
-  std::string model;
+  std::vector<std::string> models;  ///< one model, or several parts of one tray
+  std::string job_file;             ///< --job: a tray job file (driver/tray_file.h)
+  bool arrange = false;             ///< --arrange: place the parts automatically
+  double gap_mm = 5.0;              ///< --gap-mm: between arranged parts
+  double rotate_deg = 0.0;          ///< --rotate-deg: about printer z
   std::string profile = "j750";
   std::string out;
   std::string mode = "compensate";

@@ -19,23 +19,6 @@ namespace {
 
 namespace fs = std::filesystem;
 
-// Removes the partial folder unless the job reached its end.
-class PartialFolderGuard {
- public:
-  explicit PartialFolderGuard(fs::path path) : path_(std::move(path)) {}
-  ~PartialFolderGuard() {
-    if (!committed_) {
-      std::error_code ec;
-      fs::remove_all(path_, ec);
-    }
-  }
-  void commit() { committed_ = true; }
-
- private:
-  fs::path path_;
-  bool committed_ = false;
-};
-
 nlohmann::json vec_json(const glm::dvec3& v) {
   return nlohmann::json::array({v.x, v.y, v.z});
 }
@@ -251,6 +234,7 @@ nlohmann::json settings_json(const JobSettings& s) {
                                                                    : "y"}};
   placement["unit_mm"] = s.placement.unit_mm ? nlohmann::json(*s.placement.unit_mm) : nullptr;
   placement["size_mm"] = s.placement.size_mm ? nlohmann::json(*s.placement.size_mm) : nullptr;
+  placement["rotation_deg"] = s.placement.rotation_deg;
   return {{"mode", mode_name(s.mode)},
           {"placement", placement},
           {"allow_open", s.allow_open},
@@ -302,27 +286,82 @@ nlohmann::json PrintJob::report() const {
   return report;
 }
 
+nlohmann::json profile_manifest_json(const PrinterProfile& profile) {
+  return {{"id", profile.id}, {"name", profile.name}, {"file", profile.source.string()}};
+}
+
+nlohmann::json materials_manifest_json(const PrinterProfile& profile,
+                                       const std::vector<uint64_t>& voxels) {
+  nlohmann::json materials = nlohmann::json::array();
+  for (size_t m = 0; m < profile.materials.size(); ++m) {
+    const Material& mat = profile.materials[m];
+    materials.push_back({{"name", mat.name},
+                         {"role", role_name(mat.role)},
+                         {"label_rgb", {mat.label[0], mat.label[1], mat.label[2]}},
+                         {"voxels", m < voxels.size() ? voxels[m] : 0}});
+  }
+  return materials;
+}
+
+nlohmann::json PrintJob::part_json() const {
+  if (!prepared_) throw Error(model_.string() + ": run the job first");
+  const JobState& job = *prepared_;
+  nlohmann::json part;
+  part["model"] = model_.string();
+  part["mode"] = mode_name(settings_.mode);
+  part["seed"] = settings_.seed;
+  part["settings"] = settings_json(settings_);
+  if (job.has(kStepRefined)) part["refine"] = refine_json();
+  if (job.repair.needed) {
+    const MeshRepair& r = job.repair;
+    part["repair"] = {{"summary", r.summary()},
+                      {"open_edges", job.welded.open_edges},
+                      {"pieces", r.pieces},
+                      {"holes_closed", r.hole_loops},
+                      {"widest_hole_mm", 2.0 * r.widest_hole_mm},
+                      {"internal_triangles", r.internal_triangles},
+                      {"sheet_triangles", r.sheet_triangles},
+                      {"sheet_mm", r.sheet_mm}};
+  }
+  const glm::dvec3 with_coat = job.object_size_mm + glm::dvec3(2.0 * profile_.clear_coat_mm);
+  part["dimensions_mm"] = {{"object", vec_json(job.object_size_mm)},
+                           {"with_clear_coat", vec_json(with_coat)}};
+  part["surface_samples"] = job.grid.samples.size();
+  part["solution_voxel_mm"] = job.grid.voxel_mm;
+  return part;
+}
+
+void PrintJob::write_reports(const fs::path& folder, Interrupter& interrupter) const {
+  if (evaluation_) {
+    const nlohmann::json quality = quality_json();
+    std::ofstream file(folder / "report.json");
+    file << quality.dump(2) << "\n";
+    if (!file) throw OutputError((folder / "report.json").string() + ": cannot write");
+    write_samples_tsv(folder / "report_samples.tsv", *prepared_, *evaluation_,
+                      direct_evaluation_ ? *direct_evaluation_ : *evaluation_);
+    interrupter.start("report");
+    write_job_report_page(folder, *prepared_, profile_, *evaluation_,
+                          direct_evaluation_ ? &*direct_evaluation_ : nullptr, quality,
+                          ReportPictureOptions{}, interrupter);
+    interrupter.end();
+  }
+  if (!chart_path_.empty()) {
+    std::error_code ec;
+    fs::copy_file(chart_path_, folder / chart_path_.filename(), ec);
+    if (ec) throw OutputError((folder / chart_path_.filename()).string() + ": cannot copy");
+  }
+}
+
 PrintJobResult PrintJob::export_to(const std::string& format_id, const fs::path& requested_out,
                                    bool force, Interrupter& interrupter) {
   if (!prepared_) throw Error(model_.string() + ": run the job before exporting it");
   const OutputFormat& format = find_output_format(format_id);
   const auto started = std::chrono::steady_clock::now();
   const fs::path out = requested_out.lexically_normal();
-  if (out.empty() || out.filename().empty())
-    throw OutputError("--out: '" + requested_out.string() + "' is not a folder name");
-  if (fs::exists(out) && !force)
-    throw OutputError(out.string() + ": already exists (use --force to replace it)");
-
-  const fs::path partial = partial_path(out);
-  std::error_code ec;
-  const bool ours = checkpointing_ && partial == partial_path(out_);
-  if (!ours && fs::exists(partial)) {
-    diagnostics_.warn("removing the unfinished job folder " + partial.string());
-    fs::remove_all(partial, ec);
-  }
-  fs::create_directories(partial, ec);
-  if (!fs::is_directory(partial))
-    throw OutputError(partial.string() + ": cannot create folder (" + ec.message() + ")");
+  const bool ours = checkpointing_ && partial_path(out) == partial_path(out_);
+  const fs::path partial = start_partial_folder(out, force, ours, [&](const fs::path& p) {
+    diagnostics_.warn("removing the unfinished job folder " + p.string());
+  });
   PartialFolderGuard guard(partial);
 
   const JobState& job = *prepared_;
@@ -357,67 +396,21 @@ PrintJobResult PrintJob::export_to(const std::string& format_id, const fs::path&
   writer->finish(result.material_voxels);
   if (interrupter.wasInterrupted(50)) throw CancelledError("cancelled while writing the output");
 
-  nlohmann::json manifest;
+  nlohmann::json manifest = part_json();
   manifest["format"] = "unscatter-job/1";
-  manifest["model"] = model_.string();
-  manifest["profile"] = {
-      {"id", profile_.id}, {"name", profile_.name}, {"file", profile_.source.string()}};
-  manifest["mode"] = mode_name(settings_.mode);
-  manifest["seed"] = settings_.seed;
-  manifest["settings"] = settings_json(settings_);
-  if (job.has(kStepRefined)) manifest["refine"] = refine_json();
-  if (job.repair.needed) {
-    const MeshRepair& r = job.repair;
-    manifest["repair"] = {{"summary", r.summary()},
-                          {"open_edges", job.welded.open_edges},
-                          {"pieces", r.pieces},
-                          {"holes_closed", r.hole_loops},
-                          {"widest_hole_mm", 2.0 * r.widest_hole_mm},
-                          {"internal_triangles", r.internal_triangles},
-                          {"sheet_triangles", r.sheet_triangles},
-                          {"sheet_mm", r.sheet_mm}};
-  }
-  const glm::dvec3 with_coat = job.object_size_mm + glm::dvec3(2.0 * profile_.clear_coat_mm);
-  manifest["dimensions_mm"] = {{"object", vec_json(job.object_size_mm)},
-                               {"with_clear_coat", vec_json(with_coat)}};
+  manifest["profile"] = profile_manifest_json(profile_);
   manifest["voxels"] = {job.printer.nx, job.printer.ny, job.printer.nz};
   manifest["voxel_size_mm"] = {job.printer.pitch_x_mm, job.printer.pitch_y_mm,
                                job.printer.layer_mm};
   manifest["slice_count"] = job.printer.nz;
   manifest["object_slices"] = job.printer.object_slices;
   manifest["output"] = writer->describe();
-  nlohmann::json materials = nlohmann::json::array();
-  for (size_t m = 0; m < profile_.materials.size(); ++m) {
-    const Material& mat = profile_.materials[m];
-    materials.push_back({{"name", mat.name},
-                         {"role", role_name(mat.role)},
-                         {"label_rgb", {mat.label[0], mat.label[1], mat.label[2]}},
-                         {"voxels", result.material_voxels[m]}});
-  }
-  manifest["materials"] = materials;
-  manifest["surface_samples"] = result.surface_samples;
-  manifest["solution_voxel_mm"] = job.grid.voxel_mm;
+  manifest["materials"] = materials_manifest_json(profile_, result.material_voxels);
   manifest["command"] = command_line_;
   manifest["warnings"] = diagnostics_.warnings();
   result.seconds = run_seconds_ + seconds_since(started);
   manifest["seconds"] = {{"run", run_seconds_}, {"export", seconds_since(started)}};
-  if (evaluation_) {
-    const nlohmann::json quality = quality_json();
-    std::ofstream file(partial / "report.json");
-    file << quality.dump(2) << "\n";
-    if (!file) throw OutputError((partial / "report.json").string() + ": cannot write");
-    write_samples_tsv(partial / "report_samples.tsv", *prepared_, *evaluation_,
-                      direct_evaluation_ ? *direct_evaluation_ : *evaluation_);
-    interrupter.start("report");
-    write_job_report_page(partial, *prepared_, profile_, *evaluation_,
-                          direct_evaluation_ ? &*direct_evaluation_ : nullptr, quality,
-                          ReportPictureOptions{}, interrupter);
-    interrupter.end();
-  }
-  if (!chart_path_.empty()) {
-    fs::copy_file(chart_path_, partial / chart_path_.filename(), ec);
-    if (ec) throw OutputError((partial / chart_path_.filename()).string() + ": cannot copy");
-  }
+  write_reports(partial, interrupter);
   {
     std::ofstream file(partial / "job.json");
     file << manifest.dump(2) << "\n";
@@ -425,6 +418,7 @@ PrintJobResult PrintJob::export_to(const std::string& format_id, const fs::path&
   }
   interrupter.end();
 
+  std::error_code ec;
   fs::remove_all(partial / "checkpoint", ec);
   commit_partial_folder(partial, out);
   guard.commit();

@@ -33,6 +33,12 @@ struct PrintJobResult {
 /// Everything a job needs to be rebuilt, as the manifest records it.
 nlohmann::json settings_json(const JobSettings& settings);
 
+/// The profile as a manifest names it (id, name, file).
+nlohmann::json profile_manifest_json(const PrinterProfile& profile);
+/// The manifest's material list: name, role, label colour and voxel count of each material.
+nlohmann::json materials_manifest_json(const PrinterProfile& profile,
+                                       const std::vector<uint64_t>& voxels);
+
 /// One job: created from a model file or an in-memory scene, run, then exported.
 class PrintJob {
  public:
@@ -57,6 +63,16 @@ class PrintJob {
                            bool force, Interrupter& interrupter);
   /// The manifest of the last export (empty before).
   const nlohmann::json& manifest() const { return manifest_; }
+  /// What the manifest says of this job's part: model, mode, settings, repair, dimensions.
+  /// Needs run() first.
+  nlohmann::json part_json() const;
+  /// Writes the job's report files (report.json, report_samples.tsv, report.html and its
+  /// pictures, when the job was predicted) and its chart description into `folder`.
+  void write_reports(const std::filesystem::path& folder, Interrupter& interrupter) const;
+  /// The name of the job's outputs (the model file's stem).
+  const std::string& stem() const { return stem_; }
+  const std::filesystem::path& model() const { return model_; }
+  Diagnostics& diagnostics() const { return diagnostics_; }
   /// What the job's stages found (surface samples, stage timings), for the report.
   nlohmann::json report() const;
   /// Recorded in the manifest.
@@ -65,6 +81,7 @@ class PrintJob {
   const JobSettings& settings() const { return settings_; }
   /// The stages' outputs (null before run()).
   JobState* state() { return prepared_.get(); }
+  const JobState* state() const { return prepared_.get(); }
   bool has_run() const { return prepared_ != nullptr; }
 
  private:

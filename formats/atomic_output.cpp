@@ -40,6 +40,24 @@ void write_file_atomically(const fs::path& path, const std::string& bytes) {
   });
 }
 
+fs::path start_partial_folder(const fs::path& out, bool force, bool keep_existing,
+                              const std::function<void(const fs::path&)>& on_removed) {
+  if (out.empty() || out.filename().empty())
+    throw OutputError("--out: '" + out.string() + "' is not a folder name");
+  std::error_code ec;
+  if (fs::exists(out, ec) && !force)
+    throw OutputError(out.string() + ": already exists (use --force to replace it)");
+  const fs::path partial = partial_path(out);
+  if (!keep_existing && fs::exists(partial, ec)) {
+    if (on_removed) on_removed(partial);
+    fs::remove_all(partial, ec);
+  }
+  fs::create_directories(partial, ec);
+  if (!fs::is_directory(partial))
+    throw OutputError(partial.string() + ": cannot create folder (" + ec.message() + ")");
+  return partial;
+}
+
 void commit_partial_folder(const fs::path& partial, const fs::path& out) {
   std::error_code ec;
   fs::path old;

@@ -24,13 +24,6 @@ namespace {
 
 namespace fs = std::filesystem;
 
-std::vector<fs::path> slice_files(const fs::path& job) {
-  std::vector<fs::path> files;
-  for (const auto& entry : fs::directory_iterator(job / "slices")) files.push_back(entry.path());
-  std::sort(files.begin(), files.end());
-  return files;
-}
-
 PrinterProfile j750() {
   return testing::shipped_profile("j750");
 }
@@ -58,7 +51,7 @@ void check_direct_print(const fs::path& model, const std::string& extra_args) {
   const glm::dvec3 size = b.size() * (30.0 / std::max({b.size().x, b.size().y, b.size().z}));
   const double footprint_x = size.x + 0.24, footprint_y = size.z + 0.24, height = size.y + 0.24;
 
-  const auto files = slice_files(out);
+  const auto files = testing::slice_files(out);
   const int expected_slices = std::max(30, int(std::ceil(height / 0.027)));
   EXPECT_NEAR(double(files.size()), expected_slices, 1.0);
   const RgbImage first = read_png(files.front());
@@ -459,7 +452,7 @@ TEST(DirectPrint, HoleWiderThanHalfTheModelIsRefusedUnlessAllowOpen) {
   EXPECT_EQ(manifest["repair"]["open_edges"].get<int>(), 4);
   EXPECT_EQ(manifest["repair"]["holes_closed"].get<int>(), 1);
   // Closed, the box is solid: its middle slice is material all across.
-  const auto files = slice_files(dir.path / "out");
+  const auto files = testing::slice_files(dir.path / "out");
   const RgbImage mid = read_png(files[files.size() / 2]);
   size_t empty = 0;
   for (size_t p = 0; p < mid.pixels.size(); p += 3)
@@ -523,7 +516,7 @@ TEST(DirectPrint, MissingTextureIsRefusedUnlessAllowedThenPrintsTheFallbackColou
   EXPECT_NE(log.find("warning: cube.obj: texture 'gone.png' not found"), std::string::npos) << log;
   // The outer layers must carry the red Kd: magenta and yellow, hardly any cyan.
   const PrinterProfile profile = j750();
-  const auto files = slice_files(out);
+  const auto files = testing::slice_files(out);
   const RgbImage mid = read_png(files[files.size() / 2 > 80 ? 80 : files.size() / 2]);
   std::map<std::array<uint8_t, 3>, int> counts;
   for (size_t p = 0; p < mid.pixels.size(); p += 3)
@@ -564,7 +557,7 @@ TEST(DirectPrint, SameBytesWithOneAndTwoThreadsAndDemoModelPrints) {
               0)
         << log;
   }
-  const auto a = slice_files(dir.path / "t1"), b = slice_files(dir.path / "t2");
+  const auto a = testing::slice_files(dir.path / "t1"), b = testing::slice_files(dir.path / "t2");
   ASSERT_EQ(a.size(), b.size());
   ASSERT_GE(a.size(), 30u);
   for (size_t i = 0; i < a.size(); ++i) {

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <sys/wait.h>
+#include <algorithm>
 #include <array>
 #include <cstdio>
 #include <cstdlib>
@@ -40,8 +41,9 @@ TempDir::~TempDir() {
   std::filesystem::remove_all(path, ec);
 }
 
-int run_unscatter(const std::string& args, std::string* output) {
-  std::string command = std::string("'") + UNSCATTER_BINARY + "' " + args + " 2>&1";
+int run_unscatter(const std::string& args, std::string* output, const std::string& wrapper) {
+  std::string command =
+      (wrapper.empty() ? "" : wrapper + " ") + "'" + UNSCATTER_BINARY + "' " + args + " 2>&1";
   FILE* pipe = popen(command.c_str(), "r");
   if (!pipe) return -1;
   std::string text;
@@ -51,6 +53,14 @@ int run_unscatter(const std::string& args, std::string* output) {
   int status = pclose(pipe);
   if (output) *output = text;
   return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+
+std::vector<std::filesystem::path> slice_files(const std::filesystem::path& job) {
+  std::vector<std::filesystem::path> files;
+  for (const auto& entry : std::filesystem::directory_iterator(job / "slices"))
+    files.push_back(entry.path());
+  std::sort(files.begin(), files.end());
+  return files;
 }
 
 std::string direct_print_slices(const std::filesystem::path& model,

@@ -4,6 +4,7 @@
 #include <filesystem>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include <gtest/gtest.h>
 
@@ -29,8 +30,12 @@ struct TempDir {
 };
 
 /// Runs the `unscatter` binary with the given arguments; returns its exit status and puts
-/// its combined stdout+stderr in `output`.
-int run_unscatter(const std::string& args, std::string* output = nullptr);
+/// its combined stdout+stderr in `output`. `wrapper` runs it under another command (`timeout`).
+int run_unscatter(const std::string& args, std::string* output = nullptr,
+                  const std::string& wrapper = "");
+
+/// The slice PNGs of a Voxel Print job folder, bottom first.
+std::vector<std::filesystem::path> slice_files(const std::filesystem::path& job);
 
 /// Prints `model` in direct mode into `out` (`print MODEL --out OUT --mode direct --quiet
 /// OPTIONS`); expects success and more than 10 slices and returns their bytes in slice order.

@@ -412,6 +412,40 @@ MaterialSlice halftone_slice(const SolutionGrid& grid, const openvdb::Vec3SGrid&
                                axis_samples(printer.ny, printer.pitch_y_mm, inv_h), scratch);
 }
 
+struct SliceHalftoner::Impl {
+  const SolutionGrid& grid;
+  const openvdb::Vec3SGrid& solution;
+  const PrinterProfile& profile;
+  PrinterGrid printer;
+  HalftoneOptions options;
+  AxisSamples xs, ys;
+  HalftoneScratch scratch;
+};
+
+SliceHalftoner::SliceHalftoner(const SolutionGrid& grid, const openvdb::Vec3SGrid& solution,
+                               const PrinterProfile& profile, const PrinterGrid& printer,
+                               const HalftoneOptions& options) {
+  const double inv_h = 1.0 / grid.voxel_mm;
+  impl_.reset(new Impl{grid, solution, profile, printer, options,
+                       axis_samples(printer.nx, printer.pitch_x_mm, inv_h),
+                       axis_samples(printer.ny, printer.pitch_y_mm, inv_h), HalftoneScratch{}});
+}
+SliceHalftoner::~SliceHalftoner() = default;
+SliceHalftoner::SliceHalftoner(SliceHalftoner&&) noexcept = default;
+SliceHalftoner& SliceHalftoner::operator=(SliceHalftoner&&) noexcept = default;
+
+MaterialSlice SliceHalftoner::slice(int k) {
+  Impl& m = *impl_;
+  if (m.options.reference_sampling)
+    return reference_halftone_slice(m.grid, m.solution, m.profile, m.printer, m.options, k);
+  return cached_halftone_slice(m.grid, m.solution, m.profile, m.printer, m.options, k, m.xs, m.ys,
+                               m.scratch);
+}
+
+const PrinterGrid& SliceHalftoner::printer() const {
+  return impl_->printer;
+}
+
 void halftone_slices(const SolutionGrid& grid, const openvdb::Vec3SGrid& solution,
                      const PrinterProfile& profile, const PrinterGrid& printer,
                      const HalftoneOptions& options, const SliceSink& sink,

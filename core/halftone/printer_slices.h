@@ -6,6 +6,7 @@
 #include <functional>
 #include <glm/vec3.hpp>
 #include <limits>
+#include <memory>
 #include <vector>
 
 #include "core/common/interrupter.h"
@@ -60,6 +61,27 @@ void halftone_slices(const SolutionGrid& grid, const openvdb::Vec3SGrid& solutio
                      const PrinterProfile& profile, const PrinterGrid& printer,
                      const HalftoneOptions& options, const SliceSink& sink,
                      Interrupter& interrupter = null_interrupter());
+
+/// Halftones one object's slices one at a time in the calling thread, for consumers that compose
+/// slices of several objects (a tray). Consecutive slices share the lattice planes they read,
+/// as in halftone_slices; each slice has the same labels as halftone_slice. The grids must
+/// outlive it.
+class SliceHalftoner {
+ public:
+  SliceHalftoner(const SolutionGrid& grid, const openvdb::Vec3SGrid& solution,
+                 const PrinterProfile& profile, const PrinterGrid& printer,
+                 const HalftoneOptions& options);
+  ~SliceHalftoner();
+  SliceHalftoner(SliceHalftoner&&) noexcept;
+  SliceHalftoner& operator=(SliceHalftoner&&) noexcept;
+  /// Slice k of the object's printer grid (0 = bottom; empty at and above object_slices).
+  MaterialSlice slice(int k);
+  const PrinterGrid& printer() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
 
 /// Halftones a single slice (exposed for tests and for streaming consumers).
 MaterialSlice halftone_slice(const SolutionGrid& grid, const openvdb::Vec3SGrid& solution,

@@ -1,6 +1,7 @@
 #include "core/scene/placement.h"
 
 #include <algorithm>
+#include <cmath>
 #include <glm/geometric.hpp>
 #include <utility>
 
@@ -47,6 +48,30 @@ glm::dvec3 place_in_printer_frame(Scene& scene, const PlacementOptions& options,
                        ": --size-mm needs a positive size and a non-flat model");
     const double fit = *options.size_mm / longest;
     for (auto& p : scene.positions) p = glm::vec3(glm::dvec3(p) * fit);
+    bounds = scene_bounds(scene);
+    size = bounds.size();
+  }
+  if (options.rotation_deg != 0.0) {
+    if (!std::isfinite(options.rotation_deg))
+      throw InputError(scene.source_path + ": rotation must be a finite angle");
+    // Whole quarter turns exactly (no rounding of cos 90 degrees), so a part turned by 90
+    // degrees is the same voxels as the model built that way.
+    const double turns = options.rotation_deg / 90.0;
+    double c = 0.0, s = 0.0;
+    if (turns == std::floor(turns)) {
+      const int q = ((int(std::fmod(turns, 4.0)) % 4) + 4) % 4;
+      c = q == 0 ? 1.0 : q == 2 ? -1.0 : 0.0;
+      s = q == 1 ? 1.0 : q == 3 ? -1.0 : 0.0;
+    } else {
+      const double radians = options.rotation_deg * (3.14159265358979323846 / 180.0);
+      c = std::cos(radians);
+      s = std::sin(radians);
+    }
+    auto turn = [c, s](const glm::dvec3& v) {
+      return glm::dvec3(c * v.x - s * v.y, s * v.x + c * v.y, v.z);
+    };
+    for (auto& p : scene.positions) p = glm::vec3(turn(glm::dvec3(p)));
+    for (auto& n : scene.normals) n = glm::vec3(turn(glm::dvec3(n)));
     bounds = scene_bounds(scene);
     size = bounds.size();
   }

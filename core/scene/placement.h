@@ -17,6 +17,9 @@ struct PlacementOptions {
   glm::dvec3 scale{1.0};          ///< per model axis, after units
   std::optional<double> size_mm;  ///< uniform fit: the longest side becomes this long
   UpAxis up = UpAxis::Y;
+  /// Turn about printer z [degrees, counter-clockwise seen from above], after the fit: how a
+  /// part lies on the tray (the fit measures the model as it stands, not as it is turned).
+  double rotation_deg = 0.0;
 };
 
 /// Maps a model-axis vector to printer axes for the given up axis (a rotation: never mirrors).

@@ -2,6 +2,11 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <limits>
+
+#include "core/common/error.h"
+
 #include "core/scene/mesh_topology.h"
 #include "tests/test_meshes.h"
 
@@ -40,6 +45,28 @@ TEST(Placement, UnitsScaleSizeAndOrigin) {
   options.size_mm = 30.0;
   const glm::dvec3 fitted_size = place_in_printer_frame(fitted, options, 0.0);
   EXPECT_NEAR(std::max({fitted_size.x, fitted_size.y, fitted_size.z}), 30.0, 1e-4);
+}
+
+TEST(Placement, RotationTurnsAboutPrinterZAfterTheFit) {
+  // A 10 x 20 x 30 mm box (up z) turned a quarter lies 20 x 10 x 30, exactly.
+  Scene box = testing::make_box({10, 20, 30});
+  PlacementOptions options;
+  options.up = UpAxis::Z;
+  options.size_mm = 30.0;
+  options.rotation_deg = 90.0;
+  const glm::dvec3 size = place_in_printer_frame(box, options, 0.0);
+  EXPECT_DOUBLE_EQ(size.x, 20.0);
+  EXPECT_DOUBLE_EQ(size.y, 10.0);
+  EXPECT_DOUBLE_EQ(size.z, 30.0);
+  // 45 degrees: the footprint's diagonal; the fit still measured the model upright.
+  Scene turned = testing::make_box({10, 10, 30});
+  options.rotation_deg = 45.0;
+  const glm::dvec3 diagonal = place_in_printer_frame(turned, options, 0.0);
+  EXPECT_NEAR(diagonal.x, 10.0 * std::sqrt(2.0), 1e-4);
+  EXPECT_NEAR(diagonal.z, 30.0, 1e-4);
+  options.rotation_deg = std::numeric_limits<double>::infinity();
+  Scene bad = testing::make_box({1, 1, 1});
+  EXPECT_THROW(place_in_printer_frame(bad, options, 0.0), InputError);
 }
 
 TEST(MeshTopology, OpenEdgesAreCountedAfterWelding) {

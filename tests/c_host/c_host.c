@@ -1,6 +1,7 @@
 /* A minimal print host in C99: loads a driver with dlopen through the public header only,
- * lists its formats and profiles, exports a job in both formats, and cancels a second job
- * midway. Exit status 0 when every step behaved; prints what failed otherwise.
+ * lists its formats and profiles, exports a job in both formats, cancels a second job
+ * midway, and prints a tray (revision 2) of two copies of a file job and an in-memory job. Exit
+ * status 0 when every step behaved; prints what failed otherwise.
  *
  * usage: c_host DRIVER.so PROFILE MODEL.obj OUT_FOLDER
  */
@@ -36,7 +37,7 @@ struct cancel_state {
 
 static void cancel_midway(void* user, const char* stage, int percent) {
   struct cancel_state* state = (struct cancel_state*)user;
-  if (strcmp(stage, "halftone") == 0) {
+  if (strncmp(stage, "halftone", 8) == 0) { /* a job's "halftone", a tray's "halftone tray" */
     state->saw_halftone = 1;
     if (percent >= 20) state->flag = 1;
   }
@@ -236,6 +237,61 @@ int main(int argc, char** argv) {
             "report of the in-memory job");
       d->free_string(text);
       text = NULL;
+      /* The tray: two copies of the file job beside the in-memory cube. */
+      CHECK(UNSCATTER_DRIVER_HAS(d, tray_free), "the driver has trays (revision 2)");
+      if (UNSCATTER_DRIVER_HAS(d, tray_free)) {
+        unscatter_job* file_job = make_job(d, argv[2], argv[3]);
+        unscatter_tray_settings tray_settings;
+        unscatter_tray* tray = NULL;
+        const double origin[2] = {0.0, 0.0};
+        memset(&tray_settings, 0, sizeof tray_settings);
+        tray_settings.struct_size = sizeof tray_settings;
+        tray_settings.on_message = print_message;
+        CHECK(file_job != NULL, "the tray's file job");
+        CHECK(d->tray_create(&tray_settings, &tray, &error) == UNSCATTER_OK, "tray_create");
+        if (tray && file_job) {
+          /* Two parts at one place: refused, naming both. */
+          CHECK(d->tray_add_part(tray, file_job, origin, &error) == UNSCATTER_OK, "add part 1");
+          CHECK(d->tray_add_part(tray, job, origin, &error) == UNSCATTER_OK, "add part 2");
+          snprintf(path, sizeof path, "%s/tray", argv[4]);
+          status = d->tray_export(tray, "voxelprint", path, 0, NULL, NULL, NULL, &error);
+          CHECK(status == UNSCATTER_ERROR_INPUT && error && strstr(error, "overlaps") &&
+                    strstr(error, "part 1") && strstr(error, "part 2"),
+                "overlapping parts are refused, naming both");
+          if (error) printf("overlap: %s\n", error);
+          d->free_string(error);
+          error = NULL;
+          CHECK(!exists(path), "nothing written for the refused tray");
+          CHECK(d->tray_add_part(tray, file_job, NULL, &error) == UNSCATTER_OK, "add part 3");
+          CHECK(d->tray_arrange(tray, 3.0, &error) == UNSCATTER_OK, "tray_arrange");
+          status = d->tray_export(tray, "voxelprint", path, 0, NULL, NULL, NULL, &error);
+          CHECK(status == UNSCATTER_OK, "tray_export");
+          if (error) fprintf(stderr, "c_host: %s\n", error);
+          d->free_string(error);
+          error = NULL;
+          CHECK(d->tray_manifest(tray, &text, NULL) == UNSCATTER_OK && text &&
+                    strstr(text, "\"part_count\": 3") && strstr(text, "memory_cube"),
+                "the tray's manifest lists its parts");
+          d->free_string(text);
+          text = NULL;
+          snprintf(path, sizeof path, "%s/tray/job.json", argv[4]);
+          CHECK(exists(path), "the tray's job.json");
+          /* Cancelled midway through its slices: an error, and no folder of either name. */
+          memset(&cancel, 0, sizeof cancel);
+          snprintf(path, sizeof path, "%s/tray_cancelled", argv[4]);
+          status = d->tray_export(tray, "voxelprint", path, 0, cancel_midway, &cancel, &cancel.flag,
+                                  &error);
+          CHECK(status == UNSCATTER_ERROR_CANCELLED && cancel.saw_halftone,
+                "the tray export is cancelled midway");
+          d->free_string(error);
+          error = NULL;
+          CHECK(!exists(path), "no tray folder after cancelling");
+          snprintf(path, sizeof path, "%s/tray_cancelled.partial", argv[4]);
+          CHECK(!exists(path), "no partial tray folder after cancelling");
+        }
+        if (tray) d->tray_free(tray);
+        if (file_job) d->job_free(file_job);
+      }
       d->job_free(job);
     }
   }

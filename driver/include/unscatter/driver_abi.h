@@ -22,6 +22,12 @@ extern "C" {
 /* Bumped whenever the table or a struct below changes incompatibly. */
 #define UNSCATTER_DRIVER_ABI_VERSION 1u
 
+/* Additions that keep the ABI compatible are appended to the table and counted here: a host
+ * finds what a driver has from the table's struct_size (UNSCATTER_DRIVER_HAS below).
+ *   revision 1: jobs of one model;
+ *   revision 2: trays (several jobs printed together), tray_* functions; rotation_deg. */
+#define UNSCATTER_DRIVER_ABI_REVISION 2u
+
 /* The name of the exported entry point, for dlsym(). */
 #define UNSCATTER_DRIVER_ENTRY_SYMBOL "unscatter_driver_entry"
 
@@ -103,6 +109,9 @@ typedef struct unscatter_job_settings {
   /* Non-zero: export with the per-voxel halftoning and level-6 PNG deflate used before, the
    * baseline of the export benchmark (the same slice pixels, slower, other PNG bytes). */
   int32_t reference_export;
+  /* Turn about the printer's z axis [degrees, counter-clockwise seen from above], after the
+   * up axis and the fit: how the part lies on the tray. */
+  double rotation_deg;
 } unscatter_job_settings;
 
 /* An image for in-memory meshes: 8-bit sRGB, row 0 at the top, 3 or 4 channels (alpha is
@@ -131,6 +140,18 @@ typedef struct unscatter_mesh {
 
 /* An opaque job owned by the driver. */
 typedef struct unscatter_job unscatter_job;
+
+/* An opaque tray (revision 2): several jobs printed together as one slice stack. */
+typedef struct unscatter_tray unscatter_tray;
+
+/* How a tray is set up. Zero-initialise and set struct_size = sizeof(unscatter_tray_settings). */
+typedef struct unscatter_tray_settings {
+  uint32_t struct_size;
+  int32_t threads;                 /* 0: all cores */
+  const char* command_line;        /* recorded in the manifest; may be NULL */
+  unscatter_message_fn on_message; /* warnings, one line each; may be NULL */
+  void* message_user;
+} unscatter_tray_settings;
 
 /* The table a driver returns. Functions returning char* give strings the host frees with
  * free_string(); error/message out-parameters may be NULL when the host does not want them. */
@@ -176,7 +197,33 @@ typedef struct unscatter_driver_v1 {
   void (*job_free)(unscatter_job* job);
 
   void (*free_string)(char* text);
+
+  /* ---- revision 2: trays ----
+   * A tray holds copies of jobs that have run (job_run); the jobs stay the host's and must
+   * outlive the tray. Each part keeps its job's texture, mode and report; copies of one job
+   * share its solution. Parts are placed by position or by tray_arrange, then exported as one
+   * job folder whose job.json lists them (with each job's report under parts/). */
+  unscatter_status (*tray_create)(const unscatter_tray_settings* settings, unscatter_tray** tray,
+                                  char** error);
+  /* Adds one copy of `job` whose box (clear coat included) starts at position_mm[0], [1] on the
+   * tray [mm from the tray's minimum x and y]; position_mm NULL: placed by tray_arrange. */
+  unscatter_status (*tray_add_part)(unscatter_tray* tray, const unscatter_job* job,
+                                    const double* position_mm, char** error);
+  /* Places every part automatically, gap_mm apart (shelves along x, deepest parts first). */
+  unscatter_status (*tray_arrange)(unscatter_tray* tray, double gap_mm, char** error);
+  /* Halftones and writes the tray's job folder. Parts that overlap or leave the tray are an
+   * UNSCATTER_ERROR_INPUT naming them; cancel and progress as job_export. */
+  unscatter_status (*tray_export)(unscatter_tray* tray, const char* format_id, const char* out_dir,
+                                  int force, unscatter_progress_fn progress, void* user,
+                                  const volatile int* cancel, char** error);
+  unscatter_status (*tray_manifest)(const unscatter_tray* tray, char** json, char** error);
+  void (*tray_free)(unscatter_tray* tray);
 } unscatter_driver_v1;
+
+/* Non-zero when the driver's table has `member` (a function added in a later revision). */
+#define UNSCATTER_DRIVER_HAS(table, member)                                                   \
+  ((table)->struct_size >= offsetof(unscatter_driver_v1, member) + sizeof((table)->member) && \
+   (table)->member != NULL)
 
 /* The entry point. Returns the driver's table (NULL only if the driver cannot run at all); the
  * host must check the table's abi_version against its own UNSCATTER_DRIVER_ABI_VERSION before
