@@ -80,6 +80,11 @@ PredictableJob prepare_predictable_job(ModelJobArgs args, Interrupter& interrupt
     nlohmann::json manifest;
     try {
       manifest = nlohmann::json::parse(file);
+      if (manifest.contains("parts"))
+        throw InputError(manifest_path.string() + ": a tray of " +
+                         std::to_string(manifest["parts"].size()) +
+                         " parts; predict or preview one part's model (its settings are in the "
+                         "manifest's parts)");
       // As `print` recorded it: relative to where it ran, else try beside the job folder.
       const std::filesystem::path recorded = manifest.at("model").get<std::string>();
       model = recorded;

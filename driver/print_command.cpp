@@ -45,6 +45,8 @@ struct ProgressRelay {
 extern "C" void relay_progress(void* user, const char* stage, int percent) {
   auto* relay = static_cast<ProgressRelay*>(user);
   const std::string named = relay->prefix + stage;
+  // A stage's end comes twice (its last percent, then end()): the second starts nothing.
+  if (!relay->open && relay->stage == named && percent >= 100) return;
   if (!relay->open || relay->stage != named) {
     if (relay->open) relay->progress->end();
     relay->stage = named;

@@ -85,14 +85,32 @@ void put_chunk(std::vector<uint8_t>& out, const char* type, const uint8_t* data,
 
 // The label PNG through RunDeflater: the zlib stream's Adler-32 is of the RGB rows (with their
 // filter byte), computed once per distinct row and combined for repeats.
+// The end of the run of line[x]'s label that starts at x: eight labels per step.
+int run_end(const uint8_t* line, int x, int width) {
+  const uint8_t value = line[x];
+  int end = x + 1;
+#if defined(__BYTE_ORDER__) && __BYTE_ORDER__ == __ORDER_LITTLE_ENDIAN__
+  const uint64_t pattern = 0x0101010101010101ull * value;
+  while (end + 8 <= width) {
+    uint64_t word;
+    std::memcpy(&word, line + end, 8);
+    const uint64_t differ = word ^ pattern;
+    if (differ) return end + (__builtin_ctzll(differ) >> 3);  // the first differing label
+    end += 8;
+  }
+#endif
+  while (end < width && line[end] == value) ++end;
+  return end;
+}
+
 void write_label_png_runs(const std::filesystem::path& path, const uint8_t* labels, int width,
                           int height, const LabelPalette& palette, uint32_t pixels_per_metre_x,
                           uint32_t pixels_per_metre_y) {
   // Each row: its filter byte, then per run of one label that colour's three bytes as literals
   // and the rest as repeats of the pixel before; a row like the one above repeats its tokens.
+  // The zlib checksum is summed by runs too (Adler32::add_repeated_pixel): no RGB row is made.
   RunDeflater deflater;
   const size_t row_bytes = 1 + 3 * size_t(width);
-  std::vector<uint8_t> rgb(row_bytes, 0);  // filter byte 0, then the row's colours
   uint32_t adler = uint32_t(adler32(0L, Z_NULL, 0));
   uint32_t row_adler = 0;
   const uint8_t* previous = nullptr;
@@ -107,21 +125,23 @@ void write_label_png_runs(const std::filesystem::path& path, const uint8_t* labe
       adler = uint32_t(adler32_combine(adler, row_adler, z_off_t(row_bytes)));
       continue;
     }
-    // The zlib checksum is of the RGB bytes: computed once per distinct row.
-    labels_to_rgb(line, width, palette, rgb.data() + 1);
-    row_adler = uint32_t(adler32(adler32(0L, Z_NULL, 0), rgb.data(), uInt(row_bytes)));
-    adler = uint32_t(adler32_combine(adler, row_adler, z_off_t(row_bytes)));
     previous = line;
     previous_begin = deflater.tokens();
-    deflater.literal(0);
+    const uint8_t filter = 0;
+    Adler32 row;
+    row.add(&filter, 1);
+    deflater.literal(filter);
     for (int x = 0; x < width;) {
-      int end = x + 1;
-      while (end < width && line[end] == line[x]) ++end;
+      const int end = run_end(line, x, width);
       const auto& colour = palette[line[x]];
       for (int c = 0; c < 3; ++c) deflater.literal(colour[size_t(c)]);
       deflater.repeat_pixel(3 * size_t(end - x - 1));
+      row.add(colour.data(), 3);
+      row.add_repeated_pixel(colour.data(), size_t(end - x - 1));
       x = end;
     }
+    row_adler = row.value();
+    adler = uint32_t(adler32_combine(adler, row_adler, z_off_t(row_bytes)));
     previous_end = deflater.tokens();
   }
   std::vector<uint8_t> stream = {0x78, 0x01};  // zlib header: deflate, 32 kB window

@@ -206,4 +206,33 @@ std::vector<uint8_t> RunDeflater::finish() const {
   return out;
 }
 
+void Adler32::add(const uint8_t* bytes, size_t count) {
+  constexpr uint64_t kModulus = 65521;
+  for (size_t i = 0; i < count; ++i) {
+    a_ += bytes[i];
+    b_ += a_;
+    // a and b stay far below 2^64 between reductions; reduce every byte for simplicity where
+    // runs are short, as here (rows' first pixels).
+    a_ %= kModulus;
+    b_ %= kModulus;
+  }
+}
+
+void Adler32::add_repeated_pixel(const uint8_t* pixel, size_t count) {
+  // Appending m bytes d_1..d_m: A' = A + sum d_i, B' = B + m A + sum (m - i + 1) d_i. For the
+  // pixel (d_0, d_1, d_2) n times, byte c of copy j has weight 3 (n - j) - c, so the weighted
+  // sum is sum_c d_c (3 n (n + 1) / 2 - c n).
+  constexpr uint64_t kModulus = 65521;
+  const uint64_t n = count % (kModulus * 2), m = (3 * count) % kModulus;
+  const uint64_t triangle = (3 * ((n * (n + 1) / 2) % kModulus)) % kModulus;
+  uint64_t sum = 0, weighted = 0;
+  for (uint64_t c = 0; c < 3; ++c) {
+    sum += pixel[c];
+    weighted +=
+        pixel[c] * ((triangle + kModulus * 3 - (c * (count % kModulus)) % kModulus) % kModulus);
+  }
+  b_ = (b_ + m * a_ + weighted) % kModulus;
+  a_ = (a_ + (sum * (count % kModulus))) % kModulus;
+}
+
 }  // namespace unscatter

@@ -29,6 +29,20 @@ class RunDeflater {
   std::vector<uint32_t> tokens_;
 };
 
+/// The zlib stream's Adler-32 checksum (RFC 1950) of bytes given as runs: a run of one 3-byte
+/// pixel repeated n times costs O(1), not 3n byte steps.
+class Adler32 {
+ public:
+  /// Bytes as they are.
+  void add(const uint8_t* bytes, size_t count);
+  /// `pixel` (3 bytes) `count` times.
+  void add_repeated_pixel(const uint8_t* pixel, size_t count);
+  uint32_t value() const { return uint32_t(b_ << 16 | a_); }
+
+ private:
+  uint64_t a_ = 1, b_ = 0;  // both kept below the modulus 65521
+};
+
 /// Huffman code lengths for `frequency` (0: symbol unused), none longer than `limit`; at least
 /// two symbols must be used, so that the code is complete.
 std::vector<uint8_t> huffman_code_lengths(const std::vector<uint64_t>& frequency, int limit);

@@ -100,5 +100,27 @@ TEST(RunDeflate, CodeLengthsRespectTheLimitAndStayComplete) {
   }
 }
 
+// Adler-32 by runs equals zlib's over the bytes, for runs from none to far past the modulus
+// (65521) and its double (the period of the triangle sums), after any prefix.
+TEST(RunDeflate, Adler32ByRunsIsZlibsChecksum) {
+  std::mt19937 rng(7);
+  for (const size_t n : {size_t(0), size_t(1), size_t(2), size_t(255), size_t(5462), size_t(65521),
+                         size_t(131042), size_t(131043), size_t(400000)}) {
+    SCOPED_TRACE("run of " + std::to_string(n) + " pixels");
+    std::vector<uint8_t> bytes(1 + rng() % 50);
+    for (uint8_t& b : bytes) b = uint8_t(rng());
+    Adler32 runs;
+    runs.add(bytes.data(), bytes.size());
+    const uint8_t pixel[3] = {uint8_t(rng()), 255, uint8_t(rng())};
+    runs.add_repeated_pixel(pixel, n);
+    for (size_t i = 0; i < n; ++i) bytes.insert(bytes.end(), pixel, pixel + 3);
+    const uint8_t tail[2] = {9, 200};
+    runs.add(tail, 2);
+    bytes.insert(bytes.end(), tail, tail + 2);
+    EXPECT_EQ(runs.value(),
+              uint32_t(adler32(adler32(0L, Z_NULL, 0), bytes.data(), uInt(bytes.size()))));
+  }
+}
+
 }  // namespace
 }  // namespace unscatter

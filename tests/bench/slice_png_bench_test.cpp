@@ -82,7 +82,10 @@ TEST(SlicePngBench, DISABLED_EncodeSlices) {
     encode_all(folder, slices, palette, dir.path);
   }
   // The tray: 490 mm at 600 DPI by 390 mm at 300 DPI, nothing printed; 8 such slices.
+  // UNSCATTER_BENCH_TRAY=WxH: another slice size (a tray job's, for its encoding limit).
   Labels empty{int(490 / 25.4 * 600), int(390 / 25.4 * 300), {}};
+  if (const char* size = std::getenv("UNSCATTER_BENCH_TRAY"))
+    std::sscanf(size, "%dx%d", &empty.width, &empty.height);
   empty.values.assign(size_t(empty.width) * size_t(empty.height), kEmptyVoxel);
   encode_all("empty tray slice", std::vector<Labels>(8, empty), palette, dir.path);
 }
