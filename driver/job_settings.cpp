@@ -54,6 +54,13 @@ JobSettings job_settings_from_abi(const unscatter_job_settings& s) {
     if (!std::isfinite(s.rotation_deg)) throw InputError("--rotate-deg: must be a finite angle");
     settings.placement.rotation_deg = s.rotation_deg;
   }
+  if (s.struct_size >=
+      offsetof(unscatter_job_settings, noise_threshold) + sizeof s.noise_threshold) {
+    if (std::isnan(s.noise_threshold) || s.noise_threshold > 10.0)
+      throw InputError("--noise-threshold: must be at most 10 standard errors");
+    if (s.noise_threshold < 0.0) settings.refine.noise_threshold = 0.0;
+    if (s.noise_threshold > 0.0) settings.refine.noise_threshold = s.noise_threshold;
+  }
   if (s.struct_size >= offsetof(unscatter_job_settings, report) + sizeof s.report) {
     if (s.converged_de < 0.0) settings.refine.converged_delta_e = 0.0;
     if (s.converged_de > 0.0) settings.refine.converged_delta_e = s.converged_de;

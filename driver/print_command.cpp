@@ -138,6 +138,12 @@ CLI::App* add_print_command(CLI::App& app, PrintArgs& args) {
       ->check(CLI::Range(0.0, 100.0))
       ->capture_default_str();
   print
+      ->add_option("--noise-threshold", args.noise_threshold,
+                   "Soft threshold on the loop's residual, in standard errors of the prediction "
+                   "(0: none, noise goes into the update)")
+      ->check(CLI::Range(0.0, 10.0))
+      ->capture_default_str();
+  print
       ->add_option("--report-spp", args.report_spp,
                    "Paths per sample and channel of the report's predictions")
       ->check(CLI::Range(uint64_t(2), uint64_t(1) << 20))
@@ -224,6 +230,7 @@ void fill_settings(const PrintArgs& args, const TrayFilePart* part, const std::s
   settings.spp = uint32_t(args.spp);
   settings.ca = args.ca;
   settings.converged_de = args.converged_de > 0.0 ? args.converged_de : -1.0;
+  settings.noise_threshold = args.noise_threshold > 0.0 ? args.noise_threshold : -1.0;
   settings.report_spp = uint32_t(args.report_spp);
   settings.report = args.report ? 1 : 0;
   // Only a job of its own checkpoints into its folder; a tray's parts share one folder.

@@ -32,6 +32,7 @@ struct PrintArgs {
   uint64_t spp = 32;
   double ca = 4.0;
   double converged_de = 0.05;
+  double noise_threshold = 1.5;
   uint64_t report_spp = 128;
   bool report = false;
   bool resume = false;

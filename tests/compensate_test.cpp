@@ -171,6 +171,8 @@ TEST(Compensate, BadInputGivesAClearErrorAndNoOutput) {
                                    {"--spp 0", "--spp"},
                                    {"--ca 0", "--ca"},
                                    {"--ca 101", "--ca"},
+                                   {"--noise-threshold 11", "--noise-threshold"},
+                                   {"--noise-threshold -1", "--noise-threshold"},
                                    {"--resume", "no unfinished job"}};
   for (const Case& c : cases) {
     std::string out;

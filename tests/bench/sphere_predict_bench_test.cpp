@@ -3,9 +3,11 @@
 //   UNSCATTER_BENCH_SPP=64 build/tests/sphere_predict_bench_test --gtest_also_run_disabled_tests
 // It runs with big steps (shell tracing), then without as the baseline of the same run
 // (UNSCATTER_BENCH_PLAIN=0 skips the baseline), and prints both, the speed-up and how far the
-// all-sample means moved in units of their combined standard error.
+// all-sample means moved in units of their combined standard error. UNSCATTER_BENCH_DIAMETER_CM
+// (default 2) sizes the sphere, for the cost against size (tests/bench/size_bench.sh).
 #include <gtest/gtest.h>
 
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -22,10 +24,13 @@ namespace {
 
 TEST(SpherePredictBench, DISABLED_TwoCentimetreSphere) {
   const PrinterProfile profile = testing::shipped_profile("j750");
-  Scene sphere = testing::make_icosphere(10.0, {0, 0, 0}, 6);
+  const char* diameter_env = std::getenv("UNSCATTER_BENCH_DIAMETER_CM");
+  const double radius_mm = 5.0 * (diameter_env ? std::strtod(diameter_env, nullptr) : 2.0);
+  const auto started = std::chrono::steady_clock::now();
+  Scene sphere = testing::make_icosphere(radius_mm, {0, 0, 0}, 6);
   // A texture of colour bands (vertex colours) so the shell holds every mixing material.
   for (const glm::vec3& p : sphere.positions) {
-    const int band = int(std::floor((p.z + 10.0f) / 2.5f)) % 4;
+    const int band = int(std::floor((p.z + float(radius_mm)) / 2.5f)) % 4;
     const glm::vec3 colours[4] = {
         {0.8f, 0.1f, 0.1f}, {0.1f, 0.5f, 0.8f}, {0.9f, 0.8f, 0.1f}, {0.05f, 0.05f, 0.05f}};
     sphere.colors.push_back(colours[band]);
@@ -37,6 +42,8 @@ TEST(SpherePredictBench, DISABLED_TwoCentimetreSphere) {
       prepare_job(std::move(sphere), profile, settings, null_interrupter(), diagnostics);
   const MaterialGrid medium = testing::job_material_grid(job, profile);
   const Boundary boundary = Boundary(job.grid, profile.clear_coat_mm);
+  std::printf("%.0f mm sphere: job and boundary built in %.1f s\n", 2.0 * radius_mm,
+              std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count());
   const char* env = std::getenv("UNSCATTER_BENCH_SPP");
   SurfacePredictionOptions options;
   options.spp = env ? std::strtoull(env, nullptr, 10) : 64;
@@ -45,9 +52,10 @@ TEST(SpherePredictBench, DISABLED_TwoCentimetreSphere) {
   auto report = [&](const char* name, const SurfacePrediction& p) {
     const double paths = double(p.counters.paths);
     std::printf(
-        "2 cm sphere (%s): %zu surface samples, %llu spp: %.1f s; %.3g paths/s, %.3g real + %.3g "
+        "%.0f mm sphere (%s): %zu surface samples, %llu spp: %.1f s; %.3g paths/s, %.3g real + "
+        "%.3g "
         "null collisions/s, %.1f collisions/path, %llu big steps standing for %.3g collisions\n",
-        name, job.grid.samples.size(), (unsigned long long)options.spp, p.seconds,
+        2.0 * radius_mm, name, job.grid.samples.size(), (unsigned long long)options.spp, p.seconds,
         paths / p.seconds, double(p.counters.real_collisions) / p.seconds,
         double(p.counters.null_collisions) / p.seconds, double(p.counters.collisions()) / paths,
         (unsigned long long)p.counters.shell_steps, double(p.counters.shell_collisions));

@@ -25,7 +25,8 @@ extern "C" {
 /* Additions that keep the ABI compatible are appended to the table and counted here: a host
  * finds what a driver has from the table's struct_size (UNSCATTER_DRIVER_HAS below).
  *   revision 1: jobs of one model;
- *   revision 2: trays (several jobs printed together), tray_* functions; rotation_deg. */
+ *   revision 2: trays (several jobs printed together), tray_* functions; rotation_deg,
+ *               noise_threshold. */
 #define UNSCATTER_DRIVER_ABI_REVISION 2u
 
 /* The name of the exported entry point, for dlsym(). */
@@ -112,6 +113,9 @@ typedef struct unscatter_job_settings {
   /* Turn about the printer's z axis [degrees, counter-clockwise seen from above], after the
    * up axis and the fit: how the part lies on the tray. */
   double rotation_deg;
+  /* The loop's soft threshold on the residual, in standard errors of the prediction (default
+   * 1.5; < 0: none, so noise reaches the update; compare the two). */
+  double noise_threshold;
 } unscatter_job_settings;
 
 /* An image for in-memory meshes: 8-bit sRGB, row 0 at the top, 3 or 4 channels (alpha is
