@@ -222,7 +222,10 @@ void fill_settings(const PrintArgs& args, const TrayFilePart* part, const std::s
   settings.scale[0] = scale.x;
   settings.scale[1] = scale.y;
   settings.scale[2] = scale.z;
-  settings.size_mm = part && part->size_mm ? *part->size_mm : args.size_mm;
+  // A part's own scale is its size: the command line's --size-mm does not refit it.
+  settings.size_mm = part && part->size_mm ? *part->size_mm
+                     : part && part->scale ? 0.0
+                                           : args.size_mm;
   settings.up = parse_up(part && part->up ? *part->up : args.up);
   settings.rotation_deg = part && part->rotation_deg ? *part->rotation_deg : args.rotate_deg;
   settings.seed = args.seed;
@@ -286,6 +289,13 @@ int run_tray(const unscatter_driver_v1& driver, const PrintArgs& args,
     file.arrange = true;  // several models on the command line have no positions of their own
   }
   const bool arrange = args.arrange || file.arrange;
+  for (const TrayFilePart& part : file.parts)
+    if (arrange && !part.positions_mm.empty()) {
+      relay_message(&progress, (args.job_file + ": the parts are arranged; their positions are "
+                                                "ignored")
+                                   .c_str());
+      break;
+    }
   if (!arrange)
     for (size_t i = 0; i < file.parts.size(); ++i)
       if (file.parts[i].positions_mm.empty())

@@ -168,6 +168,7 @@ void PrintJob::run(Interrupter& interrupter) {
   refine_seconds_ = seconds_since(refine_started);
   if (settings_.mode != PrintMode::Direct || settings_.report) evaluate(interrupter);
   run_seconds_ = seconds_since(started);
+  finished_ = true;
   guard.commit();
 }
 
@@ -354,7 +355,7 @@ void PrintJob::write_reports(const fs::path& folder, Interrupter& interrupter) c
 
 PrintJobResult PrintJob::export_to(const std::string& format_id, const fs::path& requested_out,
                                    bool force, Interrupter& interrupter) {
-  if (!prepared_) throw Error(model_.string() + ": run the job before exporting it");
+  if (!finished_) throw Error(model_.string() + ": run the job to its end before exporting it");
   const OutputFormat& format = find_output_format(format_id);
   const auto started = std::chrono::steady_clock::now();
   const fs::path out = requested_out.lexically_normal();

@@ -82,7 +82,8 @@ class PrintJob {
   /// The stages' outputs (null before run()).
   JobState* state() { return prepared_.get(); }
   const JobState* state() const { return prepared_.get(); }
-  bool has_run() const { return prepared_ != nullptr; }
+  /// Whether run() went to its end (not cancelled, not failed).
+  bool has_run() const { return finished_; }
 
  private:
   nlohmann::json refine_json() const;
@@ -103,6 +104,7 @@ class PrintJob {
   double refine_seconds_ = 0.0;
   std::filesystem::path out_;
   bool force_ = false, resume_ = false, checkpointing_ = false;
+  bool finished_ = false;                  ///< run() reached its end
   std::optional<ChartDescription> chart_;  ///< the model's FILE.chart.json, when there is one
   std::filesystem::path chart_path_;
   std::optional<SolutionEvaluation> evaluation_;         ///< of the printed solution

@@ -85,13 +85,21 @@ TrayFile read_tray_file(const std::filesystem::path& path) {
     if (!entry.contains("model")) r.fail(where + ".model", "missing");
     part.model = r.text(entry["model"], where + ".model");
     if (part.model.is_relative()) part.model = folder / part.model;
-    if (entry.contains("units")) part.units = r.text(entry["units"], where + ".units");
+    if (entry.contains("units")) {
+      part.units = r.text(entry["units"], where + ".units");
+      if (*part.units != "mm" && *part.units != "cm" && *part.units != "m" && *part.units != "in")
+        r.fail(where + ".units", "must be \"mm\", \"cm\", \"m\" or \"in\"");
+    }
     if (entry.contains("up")) {
       part.up = r.text(entry["up"], where + ".up");
       if (*part.up != "x" && *part.up != "y" && *part.up != "z")
         r.fail(where + ".up", "must be \"x\", \"y\" or \"z\"");
     }
-    if (entry.contains("mode")) part.mode = r.text(entry["mode"], where + ".mode");
+    if (entry.contains("mode")) {
+      part.mode = r.text(entry["mode"], where + ".mode");
+      if (*part.mode != "compensate" && *part.mode != "planar" && *part.mode != "direct")
+        r.fail(where + ".mode", "must be \"compensate\", \"planar\" or \"direct\"");
+    }
     if (entry.contains("scale")) {
       const json& s = entry["scale"];
       if (s.is_number()) {
@@ -103,6 +111,8 @@ TrayFile read_tray_file(const std::filesystem::path& path) {
       } else {
         r.fail(where + ".scale", "must be a number or [sx, sy, sz]");
       }
+      if (part.scale->x == 0.0 || part.scale->y == 0.0 || part.scale->z == 0.0)
+        r.fail(where + ".scale", "must not be zero on any axis");
     }
     if (entry.contains("size_mm")) {
       part.size_mm = r.number(entry["size_mm"], where + ".size_mm");

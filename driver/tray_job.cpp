@@ -23,7 +23,8 @@ std::string part_name(const PrintJob& job, size_t index) {
 }  // namespace
 
 void TrayJob::add_part(const PrintJob& job, std::optional<std::array<double, 2>> position_mm) {
-  if (!job.state()) throw Error(job.model().string() + ": run the job before adding it to a tray");
+  if (!job.has_run())
+    throw Error(job.model().string() + ": run the job to its end before adding it to a tray");
   if (!parts_.empty()) {
     const PrinterProfile& first = parts_.front().job->profile();
     if (job.profile().id != first.id)
@@ -32,8 +33,17 @@ void TrayJob::add_part(const PrintJob& job, std::optional<std::array<double, 2>>
   }
   Part part;
   part.job = &job;
-  if (position_mm)
-    part.offset = tray_offset_from_mm((*position_mm)[0], (*position_mm)[1], job.profile());
+  if (position_mm) {
+    const std::array<double, 2> at = *position_mm;
+    const auto& tray = job.profile().tray_mm;
+    // Checked before rounding to voxels, so no position wraps around into the tray.
+    if (!(at[0] >= 0.0 && at[0] <= tray[0] && at[1] >= 0.0 && at[1] <= tray[1]))
+      throw InputError(part_name(job, parts_.size()) + ": position (" + std::to_string(at[0]) +
+                       ", " + std::to_string(at[1]) + ") mm is off the tray of " +
+                       job.profile().id + " (" + std::to_string(int(tray[0])) + " x " +
+                       std::to_string(int(tray[1])) + " mm)");
+    part.offset = tray_offset_from_mm(at[0], at[1], job.profile());
+  }
   parts_.push_back(part);
 }
 
@@ -56,6 +66,7 @@ void TrayJob::arrange(double gap_mm) {
 PrintJobResult TrayJob::export_to(const std::string& format_id, const fs::path& requested_out,
                                   bool force, Interrupter& interrupter) {
   if (parts_.empty()) throw InputError("the tray has no parts");
+  manifest_ = nlohmann::json();
   const auto started = std::chrono::steady_clock::now();
   const PrinterProfile& profile = parts_.front().job->profile();
   const OutputFormat& format = find_output_format(format_id);

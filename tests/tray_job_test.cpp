@@ -135,6 +135,13 @@ TEST(TrayJob, OverlapsPartsOffTheTrayAndBadJobFilesAreRefusedByName) {
                  out, "demo.obj (part 1): leaves the tray");
   expect_refused(job("key.json", {{"parts", {{{"model", model}, {"positon_mm", {1, 1}}}}}}), out,
                  "key.json: parts[0].positon_mm: unknown key");
+  // A position that would wrap around when rounded to voxels, a zero scale, unknown units.
+  expect_refused(job("far.json", {{"parts", {{{"model", model}, {"position_mm", {1.8e8, 1}}}}}}),
+                 out, "demo.obj (part 1): position");
+  expect_refused(job("zero.json", {{"parts", {{{"model", model}, {"scale", 0}}}}}), out,
+                 "zero.json: parts[0].scale: must not be zero");
+  expect_refused(job("units.json", {{"parts", {{{"model", model}, {"units", "ft"}}}}}), out,
+                 "units.json: parts[0].units");
   expect_refused(job("unplaced.json", {{"parts", {{{"model", model}}}}}), out,
                  "parts[0]: no position_mm");
   expect_refused(job("count.json",

@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
+#include <cstdio>
 #include <numeric>
 
 #include "core/common/error.h"
@@ -25,8 +27,9 @@ TrayArea tray_area(const PrinterProfile& profile) {
 }
 
 TrayOffset tray_offset_from_mm(double x_mm, double y_mm, const PrinterProfile& profile) {
-  if (!std::isfinite(x_mm) || !std::isfinite(y_mm))
-    throw InputError("tray position must be finite millimetres");
+  // Far past any tray: refused before the cast to int could wrap.
+  if (!(std::fabs(x_mm) < 1e6 && std::fabs(y_mm) < 1e6))
+    throw InputError("tray position must be finite millimetres within a kilometre of the tray");
   return {int(std::lround(x_mm / profile.pitch_x_mm())),
           int(std::lround(y_mm / profile.pitch_y_mm()))};
 }
@@ -60,8 +63,9 @@ std::vector<TrayOffset> arrange_on_tray(const std::vector<TrayFootprint>& parts,
     if (x + part.nx + gap_x > tray.nx || shelf_y + part.ny + gap_y > tray.ny)
       throw InputError(part.name + ": does not fit on the tray of " + profile.id + " (" +
                        std::to_string(int(profile.tray_mm[0])) + " x " +
-                       std::to_string(int(profile.tray_mm[1])) + " mm) beside the parts before " +
-                       "it, with a gap of " + std::to_string(gap_mm) + " mm");
+                       std::to_string(int(profile.tray_mm[1])) +
+                       " mm) beside the parts placed before it " +
+                       "(deeper ones first), with a gap of " + std::to_string(gap_mm) + " mm");
     offsets[i] = {x, shelf_y};
     x += part.nx + gap_x;
     shelf_depth = std::max(shelf_depth, part.ny);
@@ -76,7 +80,7 @@ void check_tray_layout(const std::vector<TrayFootprint>& parts,
   for (size_t i = 0; i < parts.size(); ++i) {
     const TrayFootprint& a = parts[i];
     const TrayOffset& at = offsets[i];
-    if (at.x < 0 || at.y < 0 || at.x + a.nx > tray.nx || at.y + a.ny > tray.ny)
+    if (at.x < 0 || at.y < 0 || int64_t(at.x) + a.nx > tray.nx || int64_t(at.y) + a.ny > tray.ny)
       throw InputError(a.name + ": leaves the tray of " + profile.id + " (" +
                        std::to_string(int(profile.tray_mm[0])) + " x " +
                        std::to_string(int(profile.tray_mm[1])) + " mm): its box is " +
@@ -84,8 +88,8 @@ void check_tray_layout(const std::vector<TrayFootprint>& parts,
     for (size_t j = 0; j < i; ++j) {
       const TrayFootprint& b = parts[j];
       const TrayOffset& bt = offsets[j];
-      const bool apart =
-          at.x + a.nx <= bt.x || bt.x + b.nx <= at.x || at.y + a.ny <= bt.y || bt.y + b.ny <= at.y;
+      const bool apart = int64_t(at.x) + a.nx <= bt.x || int64_t(bt.x) + b.nx <= at.x ||
+                         int64_t(at.y) + a.ny <= bt.y || int64_t(bt.y) + b.ny <= at.y;
       if (!apart)
         throw InputError(a.name + " overlaps " + b.name + ": boxes (clear coat included) " +
                          box_text(a, at, profile) + " and " + box_text(b, bt, profile));

@@ -15,7 +15,9 @@ namespace unscatter {
 
 void paste_part_slice(const MaterialSlice& part, const TrayOffset& offset, MaterialSlice& tray) {
   const int top = tray.height - (offset.y + part.height);
-  if (offset.x < 0 || top < 0 || offset.x + part.width > tray.width)
+  if (offset.x < 0 || offset.y < 0 || top < 0 || offset.x + part.width > tray.width ||
+      part.labels.size() != size_t(part.width) * size_t(part.height) ||
+      tray.labels.size() != size_t(tray.width) * size_t(tray.height))
     throw Error("paste_part_slice: the part leaves the tray slice");
   for (int r = 0; r < part.height; ++r)
     std::memcpy(tray.labels.data() + size_t(top + r) * size_t(tray.width) + size_t(offset.x),
