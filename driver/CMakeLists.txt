@@ -6,7 +6,8 @@ target_include_directories(unscatter_abi INTERFACE
 
 # The print job (model in, job folder out), shared by the driver library and tests.
 add_library(unscatter_driver STATIC print_job.cpp job_settings.cpp chart_model.cpp checkpoint.cpp
-                                    chart_measure.cpp job_report.cpp tray_job.cpp)
+                                    chart_measure.cpp job_report.cpp tray_job.cpp
+                                    calibration_chart.cpp)
 unscatter_target(unscatter_driver)
 target_link_libraries(unscatter_driver PUBLIC unscatter_formats unscatter_core unscatter_abi)
 set_target_properties(unscatter_driver PROPERTIES POSITION_INDEPENDENT_CODE ON)
@@ -33,7 +34,7 @@ add_executable(unscatter main.cpp command_common.cpp print_command.cpp predict_c
                          profiles_command.cpp calibrate_command.cpp slab_command.cpp
                          demo_model_command.cpp chart_command.cpp evaluate_command.cpp
                          cli_progress.cpp driver_loader.cpp demo_model.cpp prediction_report.cpp
-                         tray_file.cpp)
+                         tray_file.cpp calibration_chart_command.cpp)
 unscatter_target(unscatter)
 target_link_libraries(unscatter PRIVATE unscatter_host unscatter_abi unscatter_driver
                                         unscatter_calibration unscatter_formats unscatter_core

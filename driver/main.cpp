@@ -7,6 +7,7 @@
 
 #include "core/common/error.h"
 #include "driver/calibrate_command.h"
+#include "driver/calibration_chart_command.h"
 #include "driver/chart_command.h"
 #include "driver/command_common.h"
 #include "driver/demo_model_command.h"
@@ -41,6 +42,8 @@ int main(int argc, char** argv) {
   CLI::App* predict = add_predict_command(app, predict_args);
   DemoModelArgs demo_args;
   CLI::App* demo = add_demo_model_command(app, demo_args);
+  CalibrationChartArgs calibration_chart_args;
+  CLI::App* calibration_chart = add_calibration_chart_command(app, calibration_chart_args);
   ChartArgs chart_args;
   CLI::App* chart = add_chart_command(app, chart_args);
   EvaluateArgs evaluate_args;
@@ -62,6 +65,7 @@ int main(int argc, char** argv) {
     if (predict->parsed()) return run_predict(predict_args);
     if (demo->parsed()) return run_demo_model(demo_args);
     if (chart->parsed()) return run_chart(chart_args);
+    if (calibration_chart->parsed()) return run_calibration_chart(calibration_chart_args);
     if (evaluate->parsed()) return run_evaluate(evaluate_args);
   } catch (const Error& e) {
     std::fprintf(stderr, "unscatter: error: %s\n", e.what());

@@ -370,15 +370,11 @@ PrintJobResult PrintJob::export_to(const std::string& format_id, const fs::path&
       partial, stem_, &profile_, job.printer,
       settings_.reference_export ? PngCompression::Reference : PngCompression::Runs};
   std::unique_ptr<SliceWriter> writer = format.create(target);
-  // Counts per slice, summed in slice order afterwards: the totals never depend on scheduling.
-  std::vector<std::vector<uint64_t>> counts(size_t(job.printer.nz),
-                                            std::vector<uint64_t>(profile_.materials.size(), 0));
+  SliceMaterialCounts counts(job.printer.nz, profile_.materials.size());
   halftone_job(
       job, profile_,
       [&](const MaterialSlice& slice) {
-        auto& c = counts[size_t(slice.index)];
-        for (uint8_t label : slice.labels)
-          if (label != kEmptyVoxel) ++c[label];
+        counts.add(slice);
         writer->write(slice);
       },
       interrupter);
@@ -388,9 +384,7 @@ PrintJobResult PrintJob::export_to(const std::string& format_id, const fs::path&
   result.slices = job.printer.nz;
   result.object_slices = job.printer.object_slices;
   result.voxels = {job.printer.nx, job.printer.ny, job.printer.nz};
-  result.material_voxels.assign(profile_.materials.size(), 0);
-  for (const auto& c : counts)
-    for (size_t m = 0; m < c.size(); ++m) result.material_voxels[m] += c[m];
+  result.material_voxels = counts.totals();
   result.surface_samples = job.grid.samples.size();
 
   interrupter.start("write output");

@@ -49,6 +49,31 @@ struct HalftoneOptions {
   bool reference_sampling = false;
 };
 
+/// Material voxels of a stack, counted per slice as slices arrive (concurrently, for distinct
+/// slices) and summed in slice order: the totals never depend on scheduling.
+class SliceMaterialCounts {
+ public:
+  SliceMaterialCounts(int slices, size_t materials)
+      : counts_(size_t(slices), std::vector<uint64_t>(materials, 0)), materials_(materials) {}
+  /// Counts one slice's labels; thread-safe for distinct slices.
+  void add(const MaterialSlice& slice) {
+    std::vector<uint64_t>& c = counts_[size_t(slice.index)];
+    for (uint8_t label : slice.labels)
+      if (label != kEmptyVoxel) ++c[label];
+  }
+  /// Voxels per material over every slice.
+  std::vector<uint64_t> totals() const {
+    std::vector<uint64_t> sum(materials_, 0);
+    for (const auto& c : counts_)
+      for (size_t m = 0; m < materials_; ++m) sum[m] += c[m];
+    return sum;
+  }
+
+ private:
+  std::vector<std::vector<uint64_t>> counts_;
+  size_t materials_;
+};
+
 /// Receives each finished slice. Called from worker threads, for distinct slices concurrently
 /// and in no particular order; must be thread-safe.
 using SliceSink = std::function<void(const MaterialSlice&)>;
