@@ -131,12 +131,10 @@ struct HalftoneScratch {
   LatticePlane<openvdb::Vec3STree> colour[2];
   int front = 0;
   int plane_z = std::numeric_limits<int>::min();
-  bool any_inside = false;              // some cell of the pair holds more than empty voxels
-  std::vector<float> low, high;         // corner ranges, per lattice point then per cell
-  std::vector<uint8_t> cell_class;      // per lattice cell of the planes
-  std::vector<Cmykw> desired;           // per printer voxel, written only in the colour shell
-  std::vector<uint8_t> region, chosen;  // per printer voxel
-  std::vector<PixelSpan> spans;         // per printer row: its colour-shell voxels
+  bool any_inside = false;          // some cell of the pair holds more than empty voxels
+  std::vector<float> low, high;     // corner ranges, per lattice point then per cell
+  std::vector<uint8_t> cell_class;  // per lattice cell of the planes
+  SliceBuffers own;  // per printer voxel; a tray's parts share their thread's instead
 };
 
 // Makes scratch's planes those of lattice z = cz and cz + 1 over the slice's points, with each
@@ -276,7 +274,8 @@ MaterialSlice cached_halftone_slice(const SolutionGrid& grid,
                                     const openvdb::Vec3SGrid& solution_grid,
                                     const PrinterProfile& profile, const PrinterGrid& printer,
                                     const HalftoneOptions& options, int k, const AxisSamples& xs,
-                                    const AxisSamples& ys, HalftoneScratch& scratch) {
+                                    const AxisSamples& ys, HalftoneScratch& scratch,
+                                    SliceBuffers& buffers) {
   MaterialSlice slice = empty_slice(printer, k);
   const size_t pixels = slice.labels.size();
   if (k >= printer.object_slices) return slice;
@@ -302,10 +301,10 @@ MaterialSlice cached_halftone_slice(const SolutionGrid& grid,
   const float* s1 = scratch.sdf[1 - scratch.front].data();
   if (!scratch.any_inside) return slice;
 
-  scratch.desired.resize(pixels);
-  if (scratch.region.size() != pixels) scratch.region.assign(pixels, 0);  // zero between slices
-  scratch.chosen.resize(pixels);
-  scratch.spans.assign(size_t(printer.ny), PixelSpan{});
+  buffers.desired.resize(pixels);
+  if (buffers.region.size() != pixels) buffers.region.assign(pixels, 0);  // zero between slices
+  buffers.chosen.resize(pixels);
+  buffers.spans.assign(size_t(printer.ny), PixelSpan{});
   bool any_shell = false;
   glm::dvec3 last_colour(std::numeric_limits<double>::quiet_NaN());
   Cmykw last_mixture{};
@@ -315,7 +314,7 @@ MaterialSlice cached_halftone_slice(const SolutionGrid& grid,
     const double fy = ys.fraction[size_t(j)];
     const uint8_t* classes = scratch.cell_class.data() + size_t(cy) * size_t(px);
     uint8_t* labels = slice.labels.data() + size_t(row) * size_t(printer.nx);
-    PixelSpan& span = scratch.spans[size_t(row)];
+    PixelSpan& span = buffers.spans[size_t(row)];
     for (int cx = 0; cx + 1 < px; ++cx) {
       const int first = xs.first_column[size_t(cx)], last = xs.first_column[size_t(cx) + 1];
       if (first == last) continue;
@@ -357,8 +356,8 @@ MaterialSlice cached_halftone_slice(const SolutionGrid& grid,
           last_colour = colour;
         }
         const size_t p = size_t(row) * size_t(printer.nx) + size_t(i);
-        scratch.desired[p] = last_mixture;
-        scratch.region[p] = kShellRegion;
+        buffers.desired[p] = last_mixture;
+        buffers.region[p] = kShellRegion;
         if (span.begin >= span.end) span.begin = i;
         span.end = i + 1;
         any_shell = true;
@@ -366,15 +365,15 @@ MaterialSlice cached_halftone_slice(const SolutionGrid& grid,
     }
   }
   if (!any_shell) return slice;
-  diffuse_errors(printer.nx, printer.ny, scratch.desired.data(), scratch.region.data(),
-                 scratch.spans.data(), scratch.chosen.data());
+  diffuse_errors(printer.nx, printer.ny, buffers.desired.data(), buffers.region.data(),
+                 buffers.spans.data(), buffers.chosen.data());
   for (int row = 0; row < printer.ny; ++row) {
-    const PixelSpan span = scratch.spans[size_t(row)];
+    const PixelSpan span = buffers.spans[size_t(row)];
     const size_t start = size_t(row) * size_t(printer.nx);
     for (int i = span.begin; i < span.end; ++i)
-      if (scratch.region[start + size_t(i)]) {
-        slice.labels[start + size_t(i)] = mixing[scratch.chosen[start + size_t(i)]];
-        scratch.region[start + size_t(i)] = 0;
+      if (buffers.region[start + size_t(i)]) {
+        slice.labels[start + size_t(i)] = mixing[buffers.chosen[start + size_t(i)]];
+        buffers.region[start + size_t(i)] = 0;
       }
   }
   return slice;
@@ -409,7 +408,8 @@ MaterialSlice halftone_slice(const SolutionGrid& grid, const openvdb::Vec3SGrid&
   HalftoneScratch scratch;
   return cached_halftone_slice(grid, solution, profile, printer, options, k,
                                axis_samples(printer.nx, printer.pitch_x_mm, inv_h),
-                               axis_samples(printer.ny, printer.pitch_y_mm, inv_h), scratch);
+                               axis_samples(printer.ny, printer.pitch_y_mm, inv_h), scratch,
+                               scratch.own);
 }
 
 struct SliceHalftoner::Impl {
@@ -434,12 +434,12 @@ SliceHalftoner::~SliceHalftoner() = default;
 SliceHalftoner::SliceHalftoner(SliceHalftoner&&) noexcept = default;
 SliceHalftoner& SliceHalftoner::operator=(SliceHalftoner&&) noexcept = default;
 
-MaterialSlice SliceHalftoner::slice(int k) {
+MaterialSlice SliceHalftoner::slice(int k, SliceBuffers* shared) {
   Impl& m = *impl_;
   if (m.options.reference_sampling)
     return reference_halftone_slice(m.grid, m.solution, m.profile, m.printer, m.options, k);
   return cached_halftone_slice(m.grid, m.solution, m.profile, m.printer, m.options, k, m.xs, m.ys,
-                               m.scratch);
+                               m.scratch, shared ? *shared : m.scratch.own);
 }
 
 const PrinterGrid& SliceHalftoner::printer() const {
@@ -466,9 +466,11 @@ void halftone_slices(const SolutionGrid& grid, const openvdb::Vec3SGrid& solutio
           if (cancelled.load()) return;
           if (options.reference_sampling)
             sink(reference_halftone_slice(grid, solution, profile, printer, options, k));
-          else
-            sink(cached_halftone_slice(grid, solution, profile, printer, options, k, xs, ys,
-                                       scratch.local()));
+          else {
+            HalftoneScratch& local = scratch.local();
+            sink(cached_halftone_slice(grid, solution, profile, printer, options, k, xs, ys, local,
+                                       local.own));
+          }
           const int finished = ++done;
           std::lock_guard<std::mutex> lock(progress_mutex);
           if (interrupter.wasInterrupted(int(100LL * finished / printer.nz))) cancelled = true;

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "core/common/interrupter.h"
+#include "core/halftone/error_diffusion.h"
 #include "core/profile/printer_profile.h"
 #include "core/voxelize/solution_grid.h"
 
@@ -87,6 +88,15 @@ void halftone_slices(const SolutionGrid& grid, const openvdb::Vec3SGrid& solutio
                      const HalftoneOptions& options, const SliceSink& sink,
                      Interrupter& interrupter = null_interrupter());
 
+/// Per-voxel buffers of one slice's halftoning (desired mixtures, regions, choices, row spans).
+/// Every SliceHalftoner of a thread may share one (the parts of a tray): the thread then holds
+/// them once, not once per part. Between slices `region` is all zero.
+struct SliceBuffers {
+  std::vector<Cmykw> desired;
+  std::vector<uint8_t> region, chosen;
+  std::vector<PixelSpan> spans;
+};
+
 /// Halftones one object's slices one at a time in the calling thread, for consumers that compose
 /// slices of several objects (a tray). Consecutive slices share the lattice planes they read,
 /// as in halftone_slices; each slice has the same labels as halftone_slice. The grids must
@@ -99,8 +109,9 @@ class SliceHalftoner {
   ~SliceHalftoner();
   SliceHalftoner(SliceHalftoner&&) noexcept;
   SliceHalftoner& operator=(SliceHalftoner&&) noexcept;
-  /// Slice k of the object's printer grid (0 = bottom; empty at and above object_slices).
-  MaterialSlice slice(int k);
+  /// Slice k of the object's printer grid (0 = bottom; empty at and above object_slices), with
+  /// `shared` buffers or the halftoner's own.
+  MaterialSlice slice(int k, SliceBuffers* shared = nullptr);
   const PrinterGrid& printer() const;
 
  private:

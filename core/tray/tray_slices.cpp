@@ -36,6 +36,7 @@ TrayVoxelCounts halftone_tray_slices(const std::vector<TrayPartSource>& parts,
                                             std::vector<uint64_t>());
   struct Worker {
     std::vector<std::optional<SliceHalftoner>> halftoners;
+    SliceBuffers buffers;  // one set for all the thread's parts: memory follows the threads
     MaterialSlice slice;
   };
   tbb::enumerable_thread_specific<Worker> workers;
@@ -60,7 +61,7 @@ TrayVoxelCounts halftone_tray_slices(const std::vector<TrayPartSource>& parts,
             std::optional<SliceHalftoner>& halftoner = worker.halftoners[p];
             if (!halftoner)
               halftoner.emplace(*part.grid, *part.solution, profile, part.printer, part.options);
-            const MaterialSlice own = halftoner->slice(k);
+            const MaterialSlice own = halftoner->slice(k, &worker.buffers);
             std::vector<uint64_t>& c = counts[size_t(k) * parts.size() + p];
             c.assign(materials, 0);
             for (uint8_t label : own.labels)
