@@ -84,18 +84,10 @@ int run_calibration_chart(const CalibrationChartArgs& args) {
                                    {"plate_mm", {chart.plate_x_mm, chart.plate_y_mm}},
                                    {"csv", "patches.csv"}};
   manifest["profile"] = profile_manifest_json(profile);
-  manifest["voxels"] = {chart.printer.nx, chart.printer.ny, chart.printer.nz};
-  manifest["voxel_size_mm"] = {chart.printer.pitch_x_mm, chart.printer.pitch_y_mm,
-                               chart.printer.layer_mm};
-  manifest["slice_count"] = chart.printer.nz;
-  manifest["object_slices"] = chart.printer.object_slices;
+  set_printer_grid_json(manifest, chart.printer);
   manifest["output"] = writer->describe();
   manifest["materials"] = materials_manifest_json(profile, voxels);
-  {
-    std::ofstream file(partial / "job.json");
-    file << manifest.dump(2) << "\n";
-    if (!file) throw OutputError((partial / "job.json").string() + ": cannot write");
-  }
+  write_manifest_file(partial, manifest);
   commit_partial_folder(partial, out);
   guard.commit();
   progress.clear_line();

@@ -304,6 +304,19 @@ nlohmann::json materials_manifest_json(const PrinterProfile& profile,
   return materials;
 }
 
+void set_printer_grid_json(nlohmann::json& manifest, const PrinterGrid& printer) {
+  manifest["voxels"] = {printer.nx, printer.ny, printer.nz};
+  manifest["voxel_size_mm"] = {printer.pitch_x_mm, printer.pitch_y_mm, printer.layer_mm};
+  manifest["slice_count"] = printer.nz;
+  manifest["object_slices"] = printer.object_slices;
+}
+
+void write_manifest_file(const fs::path& folder, const nlohmann::json& manifest) {
+  std::ofstream file(folder / "job.json");
+  file << manifest.dump(2) << "\n";
+  if (!file) throw OutputError((folder / "job.json").string() + ": cannot write");
+}
+
 nlohmann::json PrintJob::part_json() const {
   if (!prepared_) throw Error(model_.string() + ": run the job first");
   const JobState& job = *prepared_;
@@ -394,11 +407,7 @@ PrintJobResult PrintJob::export_to(const std::string& format_id, const fs::path&
   nlohmann::json manifest = part_json();
   manifest["format"] = "unscatter-job/1";
   manifest["profile"] = profile_manifest_json(profile_);
-  manifest["voxels"] = {job.printer.nx, job.printer.ny, job.printer.nz};
-  manifest["voxel_size_mm"] = {job.printer.pitch_x_mm, job.printer.pitch_y_mm,
-                               job.printer.layer_mm};
-  manifest["slice_count"] = job.printer.nz;
-  manifest["object_slices"] = job.printer.object_slices;
+  set_printer_grid_json(manifest, job.printer);
   manifest["output"] = writer->describe();
   manifest["materials"] = materials_manifest_json(profile_, result.material_voxels);
   manifest["command"] = command_line_;
@@ -406,11 +415,7 @@ PrintJobResult PrintJob::export_to(const std::string& format_id, const fs::path&
   result.seconds = run_seconds_ + seconds_since(started);
   manifest["seconds"] = {{"run", run_seconds_}, {"export", seconds_since(started)}};
   write_reports(partial, interrupter);
-  {
-    std::ofstream file(partial / "job.json");
-    file << manifest.dump(2) << "\n";
-    if (!file) throw OutputError((partial / "job.json").string() + ": cannot write");
-  }
+  write_manifest_file(partial, manifest);
   interrupter.end();
 
   std::error_code ec;

@@ -39,6 +39,12 @@ nlohmann::json profile_manifest_json(const PrinterProfile& profile);
 nlohmann::json materials_manifest_json(const PrinterProfile& profile,
                                        const std::vector<uint64_t>& voxels);
 
+/// Sets the manifest's description of the slice stack: voxels, voxel_size_mm, slice_count and
+/// object_slices of `printer`.
+void set_printer_grid_json(nlohmann::json& manifest, const PrinterGrid& printer);
+/// Writes `manifest` as `folder`/job.json; throws OutputError naming the file.
+void write_manifest_file(const std::filesystem::path& folder, const nlohmann::json& manifest);
+
 /// One job: created from a model file or an in-memory scene, run, then exported.
 class PrintJob {
  public:

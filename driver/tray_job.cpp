@@ -159,10 +159,7 @@ PrintJobResult TrayJob::export_to(const std::string& format_id, const fs::path& 
   manifest["profile"] = profile_manifest_json(profile);
   manifest["parts"] = parts;
   manifest["part_count"] = parts_.size();
-  manifest["voxels"] = {tray.nx, tray.ny, tray.nz};
-  manifest["voxel_size_mm"] = {tray.pitch_x_mm, tray.pitch_y_mm, tray.layer_mm};
-  manifest["slice_count"] = tray.nz;
-  manifest["object_slices"] = tray.object_slices;
+  set_printer_grid_json(manifest, tray);
   manifest["output"] = writer->describe();
   manifest["materials"] = materials_manifest_json(profile, counts.material_voxels);
   manifest["command"] = command_line_;
@@ -170,11 +167,7 @@ PrintJobResult TrayJob::export_to(const std::string& format_id, const fs::path& 
   const double seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
   manifest["seconds"] = {{"export", seconds}};
-  {
-    std::ofstream file(partial / "job.json");
-    file << manifest.dump(2) << "\n";
-    if (!file) throw OutputError((partial / "job.json").string() + ": cannot write");
-  }
+  write_manifest_file(partial, manifest);
   interrupter.end();
   commit_partial_folder(partial, out);
   guard.commit();
