@@ -20,6 +20,7 @@
 #include "formats/atomic_output.h"
 #include "formats/cmykw_table_io.h"
 #include "formats/gamut_io.h"
+#include "formats/halftone_coverage_io.h"
 #include "formats/profile_json.h"
 
 namespace unscatter {
@@ -62,6 +63,41 @@ std::string shell_word(const std::string& word) {
   return quoted + "'";
 }
 
+// Every patch the calibration predicted: the fit's single-ink patches, then the check.
+void write_halftone_patches_tsv(const CalibrationResult& result, const fs::path& path,
+                                const std::string& comment) {
+  std::ofstream out(path, std::ios::binary);
+  if (!out) throw OutputError(path.string() + ": cannot write the patch file");
+  std::istringstream lines(comment);
+  for (std::string line; std::getline(lines, line);) out << "# " << line << "\n";
+  out << "# linear RGB of thick halftoned patches predicted by the whole-print engine (voxels, "
+         "with standard error), of the same block of the homogeneous material the tonal model "
+         "says the mixture is (homogeneous), and the model's semi-infinite colour; set fit: "
+         "single-ink patches the coverage was fitted to, dE00 against the slab-referred "
+         "voxels; set check: the finished table on the ColorChecker, dE00 voxels against "
+         "homogeneous\n";
+  out << "set\tname\tc\tm\ty\tk\tw\tvoxels_r\tvoxels_g\tvoxels_b\tse_r\tse_g\tse_b\t"
+         "homogeneous_r\thomogeneous_g\thomogeneous_b\tmodel_r\tmodel_g\tmodel_b\tde00\n";
+  auto rows = [&](const char* set, const std::vector<HalftonePatch>& patches) {
+    for (const HalftonePatch& p : patches) {
+      char text[512];
+      std::snprintf(text, sizeof text,
+                    "%s\t%s\t%.6g\t%.6g\t%.6g\t%.6g\t%.6g\t%.6f\t%.6f\t%.6f\t%.6f\t%.6f\t%.6f\t"
+                    "%.6f\t%.6f\t%.6f\t%.6f\t%.6f\t%.6f\t%.3f\n",
+                    set, p.name.c_str(), double(p.mixture[0]), double(p.mixture[1]),
+                    double(p.mixture[2]), double(p.mixture[3]), double(p.mixture[4]), p.voxels.x,
+                    p.voxels.y, p.voxels.z, p.voxels_se.x, p.voxels_se.y, p.voxels_se.z,
+                    p.homogeneous.x, p.homogeneous.y, p.homogeneous.z, p.model.x, p.model.y,
+                    p.model.z, p.delta_e00);
+      out << text;
+    }
+  };
+  rows("fit", result.halftone_fit.patches);
+  rows("check", result.halftone_check);
+  out.flush();
+  if (!out) throw OutputError(path.string() + ": write failed");
+}
+
 std::string rebuilt_command(const CalibrateOptions& o) {
   std::string command = "unscatter calibrate --base " + shell_word(o.base);
   // Without --out the destination depends on the user's environment; recording the path
@@ -75,6 +111,11 @@ std::string rebuilt_command(const CalibrateOptions& o) {
       o.curve_spp != CalibrateOptions{}.curve_spp)
     command += " --curve-spp " + std::to_string(o.curve_spp);
   if (!o.patches.empty()) command += " --patches " + shell_word(o.patches.generic_string());
+  if (o.tonal_model != TonalModel::Linear) {
+    command += std::string(" --tonal-model ") + tonal_model_name(o.tonal_model);
+    if (o.halftone.block.spp != HalftoneFitOptions{}.block.spp)
+      command += " --patch-spp " + std::to_string(o.halftone.block.spp);
+  }
   if (o.seed != 0) command += " --seed " + std::to_string(o.seed);
   if (!o.id.empty()) command += " --id " + shell_word(o.id);
   if (!o.name.empty()) command += " --name " + shell_word(o.name);
@@ -158,6 +199,16 @@ ReflectanceModel parse_reflectance_model(const std::string& name) {
   if (name == "elek2017-eq4") return ReflectanceModel::ElekEq4;
   if (name == "monte-carlo") return ReflectanceModel::MonteCarlo;
   throw Error("reflectance model '" + name + "' is not one of 'elek2017-eq4', 'monte-carlo'");
+}
+
+const char* tonal_model_name(TonalModel model) {
+  return model == TonalModel::Halftone ? "halftone" : "linear";
+}
+
+TonalModel parse_tonal_model(const std::string& name) {
+  if (name == "linear") return TonalModel::Linear;
+  if (name == "halftone") return TonalModel::Halftone;
+  throw Error("unknown tonal model '" + name + "' (expected linear or halftone)");
 }
 
 ReflectanceCurve calibration_curve(const CalibrateOptions& options) {
@@ -325,6 +376,28 @@ CalibrationResult calibrate(const CalibrateOptions& options, Interrupter& interr
     }
   }
 
+  if (options.tonal_model == TonalModel::Halftone) {
+    HalftoneFitOptions fit_options = options.halftone;
+    fit_options.block.seed = options.seed;
+    if (log && options.coverage.empty())
+      *log << "halftone patches: " << 4 * fit_options.knots.size()
+           << " single-ink patches, halftoned and predicted (" << fit_options.block.spp
+           << " paths per sample)\n";
+    if (options.coverage.empty())
+      result.halftone_fit = fit_halftone_coverage(profile, curve, fit_options, interrupter, log);
+    else
+      result.halftone_fit.coverage = options.coverage;
+    profile.coverage = result.halftone_fit.coverage;
+    if (log && options.coverage.empty()) {
+      const DeltaESummary fit = summarize_delta_e(result.halftone_fit.patches);
+      char line[200];
+      std::snprintf(line, sizeof line,
+                    "halftone coverage fitted in %.0f s: residual dE00 mean %.2f, max %.2f (%s)\n",
+                    result.halftone_fit.seconds, fit.mean, fit.max, fit.worst.c_str());
+      *log << line;
+    }
+  }
+
   const auto start = std::chrono::steady_clock::now();
   result.table =
       build_cmykw_table(profile, curve, options.mixture_levels, options.table_size, interrupter);
@@ -349,6 +422,29 @@ CalibrationResult calibrate(const CalibrateOptions& options, Interrupter& interr
     *log << line;
   }
 
+  // The finished table's promise, checked on the ColorChecker as printed.
+  if (options.tonal_model == TonalModel::Halftone && options.check_colorchecker) {
+    PrinterProfile checked = profile;
+    checked.cmykw = result.table;
+    HalftoneFitOptions check_options = options.halftone;
+    check_options.block.seed = options.seed;
+    const PatchPredictor predictor(checked, check_options.block, interrupter);
+    std::vector<std::string> names;
+    const std::vector<glm::dvec3> targets = colorchecker_targets(&names);
+    if (log) *log << "checking the table on the ColorChecker, halftoned and predicted:\n";
+    result.halftone_check =
+        check_tonal_model(checked, curve, predictor, targets, names, 1000, interrupter, log);
+    if (log) {
+      const DeltaESummary check = summarize_delta_e(result.halftone_check);
+      char line[200];
+      std::snprintf(line, sizeof line,
+                    "ColorChecker, halftoned patches against the table's promise: dE00 mean "
+                    "%.2f, max %.2f (%s)\n",
+                    check.mean, check.max, check.worst.c_str());
+      *log << line;
+    }
+  }
+
   // Files: PROFILE.json and PROFILE.data/cmykw_table.tsv beside it.
   const fs::path out_dir = out_path.parent_path();
   const std::string stem = out_path.stem().string();
@@ -370,6 +466,20 @@ CalibrationResult calibrate(const CalibrateOptions& options, Interrupter& interr
   write_atomically(result.gamut_path, [&](const fs::path& path) {
     write_gamut_tsv(result.gamut, path, "printer gamut of profile " + id + "\n" + command);
   });
+  const std::string coverage_relative = stem + ".data/halftone_coverage.tsv";
+  const std::string patches_relative = stem + ".data/halftone_patches.tsv";
+  if (options.tonal_model == TonalModel::Halftone) {
+    result.coverage_path = out_dir / coverage_relative;
+    write_atomically(result.coverage_path, [&](const fs::path& path) {
+      write_halftone_coverage_tsv(result.halftone_fit.coverage, path,
+                                  "halftone coverage of profile " + id + "\n" + command);
+    });
+    result.halftone_patches_path = out_dir / patches_relative;
+    write_atomically(result.halftone_patches_path, [&](const fs::path& path) {
+      write_halftone_patches_tsv(result, path,
+                                 "halftoned patches of profile " + id + "\n" + command);
+    });
+  }
   const std::string curve_relative = stem + ".data/reflectance_mc.tsv";
   if (!traced.albedo.empty()) {
     result.curve_path = out_dir / curve_relative;
@@ -409,6 +519,29 @@ CalibrationResult calibrate(const CalibrateOptions& options, Interrupter& interr
   if (!traced.albedo.empty()) {
     doc["calibration"]["reflectance_curve"] = curve_relative;
     doc["calibration"]["curve_spp"] = traced.spp;
+  }
+  if (options.tonal_model == TonalModel::Halftone) {
+    const HalftoneFitOptions& h = options.halftone;
+    const DeltaESummary fit = summarize_delta_e(result.halftone_fit.patches);
+    const DeltaESummary check = summarize_delta_e(result.halftone_check);
+    nlohmann::ordered_json& c = doc["calibration"];
+    c["tonal_model"] = tonal_model_name(options.tonal_model);
+    c["halftone_coverage"] = coverage_relative;
+    c["halftone_patches"] = patches_relative;
+    c["patch_block_mm"] = {h.block.width_mm, h.block.width_mm, h.block.thickness_mm};
+    c["patch_liner_mm"] = h.block.liner_mm;
+    c["patch_sensor_mm"] = h.block.sensor_mm;
+    c["patch_spp"] = h.block.spp;
+    nlohmann::ordered_json residual = nlohmann::ordered_json::object();
+    if (!result.halftone_fit.patches.empty()) {
+      residual["fit_mean"] = fit.mean;
+      residual["fit_max"] = fit.max;
+    }
+    if (!result.halftone_check.empty()) {
+      residual["colorchecker_mean"] = check.mean;
+      residual["colorchecker_max"] = check.max;
+    }
+    c["residual_de00"] = residual;
   }
   const std::string text = compact_number_arrays(doc.dump(2)) + "\n";
   write_atomically(result.profile_path, [&](const fs::path& path) {

@@ -9,7 +9,8 @@
 // The host wires it as
 //   unscatter calibrate [--base NAME|PATH] [--out PROFILE.json] [--table-size N]
 //       [--mixture-levels N] [--patches CSV] [--reflectance elek2017-eq4|monte-carlo]
-//       [--curve-spp N] [--seed N] [--id ID] [--name TEXT] [--threads N]
+//       [--curve-spp N] [--tonal-model linear|halftone] [--patch-spp N] [--seed N]
+//       [--id ID] [--name TEXT] [--threads N]
 // filling CalibrateOptions and calling calibrate_command().
 #include <array>
 #include <cstdint>
@@ -22,11 +23,18 @@
 
 #include <glm/vec3.hpp>
 
+#include "calibration/halftone_calibration.h"
 #include "core/common/interrupter.h"
 #include "core/halftone/cmykw_mixture.h"
 #include "core/profile/printer_profile.h"
 
 namespace unscatter {
+
+/// How the table's tonal model mixes the materials (halftone_calibration.h).
+enum class TonalModel {
+  Linear,    ///< coefficients mixed by the volume fractions
+  Halftone,  ///< by each ink's effective fraction, fitted to predicted halftoned patches
+};
 
 /// What `unscatter calibrate` needs. Defaults are those of the shipped j750 profile.
 struct CalibrateOptions {
@@ -47,6 +55,15 @@ struct CalibrateOptions {
   /// Optional CSV of measured thick-patch colours, "material,R,G,B" (8-bit sRGB; material is a
   /// role such as "cyan" or a material name such as "VeroCyan-V"); overrides display_srgb.
   std::filesystem::path patches;
+  TonalModel tonal_model = TonalModel::Linear;
+  /// The halftone patches (tonal_model Halftone): block, paths per sample (--patch-spp), knots.
+  HalftoneFitOptions halftone;
+  /// tonal_model Halftone with this coverage: no fit (rebuilding a table on a stored fit, as
+  /// a test of the shipped profile does); empty: fitted here.
+  HalftoneCoverage coverage;
+  /// tonal_model Halftone: check the finished table on the 24 ColorChecker colours, halftoned
+  /// and predicted (recorded as the profile's residuals).
+  bool check_colorchecker = true;
   std::uint64_t seed = 0;  ///< recorded; Eq. 4 calibration is deterministic and draws nothing
   /// Id of the new profile ([a-z0-9._-]); empty: the stem of `out`, or "<base id>-calibrated"
   /// when `out` is empty.
@@ -69,7 +86,17 @@ struct CalibrationResult {
   std::array<glm::dvec3, kMixingMaterials> albedo{};
   CmykwTable table;
   double table_seconds = 0.0;  ///< time spent building the table
+  /// tonal_model Halftone: the fit, the ColorChecker check of the finished table, and the file
+  /// holding both ("<stem>.data/halftone_patches.tsv") beside the coverage's.
+  HalftoneFit halftone_fit;
+  std::vector<HalftonePatch> halftone_check;
+  std::filesystem::path coverage_path, halftone_patches_path;
 };
+
+/// Profile spelling of a tonal model ("linear", "halftone").
+const char* tonal_model_name(TonalModel model);
+/// Parses a profile spelling of a tonal model; throws Error for anything else.
+TonalModel parse_tonal_model(const std::string& name);
 
 /// Profile spelling of a reflectance model ("elek2017-eq4", "monte-carlo").
 const char* reflectance_model_name(ReflectanceModel model);

@@ -35,6 +35,16 @@ CLI::App* add_calibrate_command(CLI::App& app, CalibrateArgs& args) {
                    "Paths per albedo when tracing the Monte Carlo curve R_mc")
       ->capture_default_str()
       ->check(CLI::Range(std::uint64_t(2), std::uint64_t(1) << 30));
+  calibrate
+      ->add_option("--tonal-model", args.tonal_model,
+                   "linear, or halftone: fit each ink's effective fraction to thick patches "
+                   "halftoned and predicted as printed (minutes; what the shipped j750 uses)")
+      ->capture_default_str();
+  calibrate
+      ->add_option("--patch-spp", options.halftone.block.spp,
+                   "Paths per sample and channel of the halftone patches")
+      ->capture_default_str()
+      ->check(CLI::Range(std::uint64_t(1), std::uint64_t(1) << 20));
   calibrate->add_option("--threads", args.threads, "Worker threads (0: all cores)")
       ->capture_default_str()
       ->check(CLI::NonNegativeNumber);
@@ -49,6 +59,7 @@ CLI::App* add_calibrate_command(CLI::App& app, CalibrateArgs& args) {
 int run_calibrate(const CalibrateArgs& args) {
   CalibrateOptions options = args.options;
   options.reflectance_model = parse_reflectance_model(args.reflectance);
+  options.tonal_model = parse_tonal_model(args.tonal_model);
   const auto limit = limit_threads(args.threads);
   CliProgress progress;
   CancellableProgress interrupter(progress);

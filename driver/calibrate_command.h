@@ -16,6 +16,7 @@ namespace unscatter {
 struct CalibrateArgs {
   CalibrateOptions options;
   std::string reflectance = "elek2017-eq4";  ///< --reflectance, parsed when the command runs
+  std::string tonal_model = "linear";        ///< --tonal-model, parsed when the command runs
   int threads = 0;                           ///< --threads (0: all cores)
 };
 

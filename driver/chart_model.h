@@ -80,6 +80,7 @@
 
 #include <nlohmann/json_fwd.hpp>
 
+#include "core/color/colorchecker.h"
 #include "formats/gltf_writer.h"
 
 namespace unscatter {
@@ -106,17 +107,6 @@ ChartSpec chart_spec(const std::string& kind, double extent_mm, double thickness
 
 /// "slab" or "sphere".
 const char* chart_kind_name(ChartKind kind);
-
-/// One ColorChecker Classic patch: 1-based index in the standard order, name, 8-bit sRGB.
-struct ColorCheckerPatch {
-  int index;
-  const char* name;
-  std::array<uint8_t, 3> srgb;
-};
-
-/// The 24 ColorChecker Classic patches (dark skin ... black 2), the values of
-/// ../shared/data/reference/colorchecker_srgb.tsv (post-2014 Lab D50, Bradford to D65 sRGB).
-const std::array<ColorCheckerPatch, 24>& colorchecker_patches();
 
 enum class ChartFeatureKind { LinePairs, Edge, Patch };
 

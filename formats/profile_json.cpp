@@ -17,6 +17,7 @@
 #include "core/common/error.h"
 #include "formats/cmykw_table_io.h"
 #include "formats/gamut_io.h"
+#include "formats/halftone_coverage_io.h"
 #include "formats/reflectance_curve_io.h"
 
 namespace unscatter {
@@ -880,6 +881,20 @@ PrinterProfile build_profile(const std::vector<Layer>& chain, const Validator& v
           p.gamut = read_gamut_tsv(file);
         } catch (const std::exception& e) {
           fail(layer.path, "calibration.gamut", e.what());
+        }
+      }
+      // The halftone coverage the table was built with, from the same layer.
+      const auto coverage =
+          has_calibration ? calibration->find("halftone_coverage") : layer.doc.end();
+      if (has_calibration && coverage != calibration->end()) {
+        if (!coverage->is_string())
+          fail(layer.path, "calibration.halftone_coverage", "expected a file name");
+        fs::path file = coverage->get<std::string>();
+        if (file.is_relative()) file = layer.path.parent_path() / file;
+        try {
+          p.coverage = read_halftone_coverage_tsv(file);
+        } catch (const std::exception& e) {
+          fail(layer.path, "calibration.halftone_coverage", e.what());
         }
       }
       break;

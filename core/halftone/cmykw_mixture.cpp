@@ -181,7 +181,7 @@ glm::dvec3 ReflectanceCurve::inverse(const glm::dvec3& reflectance) const {
 // CmykwMixture
 
 CmykwMixture::CmykwMixture(const PrinterProfile& profile, ReflectanceCurve curve)
-    : curve_(std::move(curve)) {
+    : curve_(std::move(curve)), coverage_(profile.coverage) {
   for (int i = 0; i < kMixingMaterials; ++i) {
     const Material& m = profile.material(kMixingRoles[static_cast<size_t>(i)]);
     sigma_t_[static_cast<size_t>(i)] = m.sigma_t;
@@ -189,11 +189,30 @@ CmykwMixture::CmykwMixture(const PrinterProfile& profile, ReflectanceCurve curve
   }
 }
 
+std::array<glm::dvec3, kMixingMaterials> CmykwMixture::effective_fractions(
+    const std::array<double, kMixingMaterials>& fractions) const {
+  std::array<glm::dvec3, kMixingMaterials> e;
+  if (coverage_.empty()) {
+    for (size_t i = 0; i < e.size(); ++i) e[i] = glm::dvec3(fractions[i]);
+    return e;
+  }
+  const auto inks =
+      coverage_.effective_fractions({fractions[0], fractions[1], fractions[2], fractions[3]});
+  glm::dvec3 sum(0.0);
+  for (size_t i = 0; i < inks.size(); ++i) {
+    e[i] = inks[i];
+    sum += inks[i];
+  }
+  e[kMixingMaterials - 1] = glm::max(glm::dvec3(0.0), 1.0 - sum);
+  return e;
+}
+
 glm::dvec3 CmykwMixture::albedo(const std::array<double, kMixingMaterials>& fractions) const {
+  const std::array<glm::dvec3, kMixingMaterials> e = effective_fractions(fractions);
   glm::dvec3 s(0.0), t(0.0);
   for (size_t i = 0; i < fractions.size(); ++i) {
-    s += fractions[i] * sigma_s_[i];
-    t += fractions[i] * sigma_t_[i];
+    s += e[i] * sigma_s_[i];
+    t += e[i] * sigma_t_[i];
   }
   glm::dvec3 a;
   for (int c = 0; c < 3; ++c) a[c] = t[c] > 0.0 ? s[c] / t[c] : 0.0;
@@ -259,13 +278,19 @@ class EncodedModel {
   glm::dvec3 encoded(const Vec4& x, std::array<Vec4, 3>* jacobian) const {
     const auto& ss = mixture_.sigma_s();
     const auto& st = mixture_.sigma_t();
-    const double w = 1.0 - (x[0] + x[1] + x[2] + x[3]);
+    // Effective fractions of the inks (halftone coverage) and de_i/dx_j; white the rest.
+    std::array<std::array<glm::dvec3, kFree>, kFree> de;
+    const std::array<glm::dvec3, kFree> e =
+        mixture_.coverage().effective_fractions(x, jacobian ? &de : nullptr);
+    glm::dvec3 inks(0.0);
+    for (size_t i = 0; i < kFree; ++i) inks += e[i];
     glm::dvec3 out;
     for (int c = 0; c < 3; ++c) {
+      const double w = 1.0 - inks[c];
       double s = w * ss[kFree][c], t = w * st[kFree][c];
       for (size_t i = 0; i < kFree; ++i) {
-        s += x[i] * ss[i][c];
-        t += x[i] * st[i][c];
+        s += e[i][c] * ss[i][c];
+        t += e[i][c] * st[i][c];
       }
       const double a = t > 0.0 ? s / t : 0.0;
       double dR_da = 0.0, denc_dR = 0.0;
@@ -273,9 +298,12 @@ class EncodedModel {
       out[c] = encode_srgb(linear, jacobian ? &denc_dR : nullptr);
       if (jacobian) {
         const double chain = t > 0.0 ? denc_dR * dR_da / t : 0.0;
-        for (size_t i = 0; i < kFree; ++i)
-          (*jacobian)[static_cast<size_t>(c)][i] =
-              chain * ((ss[i][c] - ss[kFree][c]) - a * (st[i][c] - st[kFree][c]));
+        for (size_t j = 0; j < kFree; ++j) {
+          double sum = 0.0;
+          for (size_t i = 0; i < kFree; ++i)
+            sum += de[i][j][c] * ((ss[i][c] - ss[kFree][c]) - a * (st[i][c] - st[kFree][c]));
+          (*jacobian)[static_cast<size_t>(c)][j] = chain * sum;
+        }
       }
     }
     return out;

@@ -63,14 +63,21 @@ class CmykwMixture {
   /// Reads sigma_t and albedo of the cyan, magenta, yellow, black and white materials.
   CmykwMixture(const PrinterProfile& profile, ReflectanceCurve curve);
 
-  /// Per-channel single-scattering albedo of a mixture (fractions in Cmykw order, summing to 1).
+  /// Per-channel single-scattering albedo of a mixture (fractions in Cmykw order, summing to 1):
+  /// the materials' sigma_s and sigma_t mixed by their effective fractions (the profile's
+  /// halftone coverage; the fractions themselves when it has none).
+  /// effective_fractions(): those fractions per channel, white last.
   glm::dvec3 albedo(const std::array<double, kMixingMaterials>& fractions) const;
   /// Predicted linear RGB of a thick uniform patch of the mixture.
   glm::dvec3 predict_linear_rgb(const std::array<double, kMixingMaterials>& fractions) const;
   /// Predicted linear RGB of a thick uniform patch of the mixture.
   glm::dvec3 predict_linear_rgb(const Cmykw& fractions) const;
 
+  std::array<glm::dvec3, kMixingMaterials> effective_fractions(
+      const std::array<double, kMixingMaterials>& fractions) const;
+
   const ReflectanceCurve& curve() const { return curve_; }
+  const HalftoneCoverage& coverage() const { return coverage_; }
   const std::array<glm::dvec3, kMixingMaterials>& sigma_s() const { return sigma_s_; }
   const std::array<glm::dvec3, kMixingMaterials>& sigma_t() const { return sigma_t_; }
 
@@ -78,6 +85,7 @@ class CmykwMixture {
   std::array<glm::dvec3, kMixingMaterials> sigma_s_;
   std::array<glm::dvec3, kMixingMaterials> sigma_t_;
   ReflectanceCurve curve_;
+  HalftoneCoverage coverage_;
 };
 
 /// Predicted linear RGB of a thick patch of the mixture `fractions` of the profile's materials.

@@ -54,6 +54,34 @@ struct GamutBoundary {
   bool empty() const { return max_chroma.empty(); }
 };
 
+/// The halftone-aware correction of the tonal mixture model (issue #13): how much of the light
+/// each ink's halftoned voxels take, as an effective fraction per channel. A sparse voxel of a
+/// strongly absorbing ink shields part of itself, so it absorbs less than its volume fraction
+/// says: e = f Q with Q <= 1, Q = 1 for a solid block (no halftone). White takes what the inks
+/// leave, 1 - sum e.
+///
+/// Q is measured on single-ink patches at the knot fractions (e at each knot; e linear between
+/// knots, from 0 to the first and from the last to 1; Q(g) = e(g) / g). How isolated a voxel is
+/// depends on the other inks too, because error diffusion spreads all inks as one pattern: ink
+/// i's Q is read at its coverage g = f_i + sharing (F - f_i), F the total ink fraction, with
+/// `sharing` (per channel, in [0, 1]) fitted to patches of two inks. Empty: the linear model.
+struct HalftoneCoverage {
+  std::vector<double> knots;  ///< increasing fractions in (0, 1)
+  /// Per ink (C, M, Y, K), e at each knot per R, G, B channel; non-decreasing along the knots.
+  std::array<std::vector<glm::dvec3>, kMixingMaterials - 1> effective;
+  glm::dvec3 sharing{0.0};  ///< per channel: how much the other inks count toward a coverage
+  bool empty() const { return knots.empty(); }
+  /// e of ink `ink` (0..3) alone at fraction `fraction` per channel (the knots' curve), and
+  /// de/df when `slope` is given.
+  glm::dvec3 effective_fraction(int ink, double fraction, glm::dvec3* slope = nullptr) const;
+  /// e of every ink of a mixture with ink fractions `inks` (C, M, Y, K), and when `jacobian` is
+  /// given, (*jacobian)[i][j] = de_i / df_j per channel.
+  std::array<glm::dvec3, kMixingMaterials - 1> effective_fractions(
+      const std::array<double, kMixingMaterials - 1>& inks,
+      std::array<std::array<glm::dvec3, kMixingMaterials - 1>, kMixingMaterials - 1>* jacobian =
+          nullptr) const;
+};
+
 /// Everything unscatter knows about one printer.
 struct PrinterProfile {
   std::string id;    ///< e.g. "j750"
@@ -77,6 +105,9 @@ struct PrinterProfile {
   /// The gamut calibration computed from the mixtures (calibration.gamut); empty for profiles
   /// calibrated before it was stored, whose gamut is computed when a job needs it.
   GamutBoundary gamut;
+  /// The halftone-aware correction the table and gamut were built with
+  /// (calibration.halftone_coverage); empty: the linear mixture model.
+  HalftoneCoverage coverage;
 
   double pitch_x_mm() const { return 25.4 / dpi_x; }
   double pitch_y_mm() const { return 25.4 / dpi_y; }

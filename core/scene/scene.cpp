@@ -84,4 +84,19 @@ Bounds scene_bounds(const Scene& scene) {
   return bounds;
 }
 
+Scene box_scene(const glm::dvec3& size, const std::string& source_path) {
+  Scene scene;
+  scene.source_path = source_path;
+  for (int i = 0; i < 8; ++i)
+    scene.positions.push_back(
+        glm::vec3(glm::dvec3(i & 1 ? size.x : 0.0, i & 2 ? size.y : 0.0, i & 4 ? size.z : 0.0)));
+  scene.colors.assign(8, glm::vec3(1.0f));
+  // Corner i has x = bit 0, y = bit 1, z = bit 2; each face as two counter-clockwise triangles
+  // seen from outside.
+  scene.triangles = {{0, 2, 3}, {0, 3, 1}, {4, 5, 7}, {4, 7, 6},   // z = 0, z = size.z
+                     {0, 1, 5}, {0, 5, 4}, {2, 6, 7}, {2, 7, 3},   // y = 0, y = size.y
+                     {0, 4, 6}, {0, 6, 2}, {1, 3, 7}, {1, 7, 5}};  // x = 0, x = size.x
+  return scene;
+}
+
 }  // namespace unscatter

@@ -73,4 +73,9 @@ struct Bounds {
 };
 Bounds scene_bounds(const Scene& scene);
 
+/// An axis-aligned box from the origin to `size` (model units), 12 triangles with outward
+/// winding and white vertex colours, named `source_path`: the calibration's patch block and the
+/// tests' box.
+Scene box_scene(const glm::dvec3& size, const std::string& source_path = "box");
+
 }  // namespace unscatter
