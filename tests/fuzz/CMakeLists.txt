@@ -30,6 +30,7 @@ add_library(unscatter_fuzz_io STATIC
   ${PROJECT_SOURCE_DIR}/formats/profile_bundle.cpp
   ${PROJECT_SOURCE_DIR}/formats/cmykw_table_io.cpp
   ${PROJECT_SOURCE_DIR}/formats/gamut_io.cpp
+  ${PROJECT_SOURCE_DIR}/formats/halftone_coverage_io.cpp
   ${PROJECT_SOURCE_DIR}/formats/reflectance_curve_io.cpp
   ${PROJECT_SOURCE_DIR}/formats/atomic_output.cpp
   fuzz_input.cpp)
