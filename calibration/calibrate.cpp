@@ -19,6 +19,7 @@
 #include "core/gamut/printer_gamut.h"
 #include "formats/atomic_output.h"
 #include "formats/cmykw_table_io.h"
+#include "formats/comment_lines.h"
 #include "formats/gamut_io.h"
 #include "formats/halftone_coverage_io.h"
 #include "formats/profile_json.h"
@@ -68,8 +69,7 @@ void write_halftone_patches_tsv(const CalibrationResult& result, const fs::path&
                                 const std::string& comment) {
   std::ofstream out(path, std::ios::binary);
   if (!out) throw OutputError(path.string() + ": cannot write the patch file");
-  std::istringstream lines(comment);
-  for (std::string line; std::getline(lines, line);) out << "# " << line << "\n";
+  write_comment_lines(out, comment);
   out << "# linear RGB of thick halftoned patches predicted by the whole-print engine (voxels, "
          "with standard error), of the same block of the homogeneous material the tonal model "
          "says the mixture is (homogeneous), and the model's semi-infinite colour; set fit: "

@@ -28,6 +28,7 @@ class PatchInterrupter : public Interrupter {
   Interrupter& outer_;
   int percent_ = 0;
 };
+
 const char* const kInkNames[kInks] = {"cyan", "magenta", "yellow", "black"};
 
 std::array<double, kMixingMaterials> as_doubles(const Cmykw& m) {
@@ -58,10 +59,6 @@ std::string fraction_text(double f) {
     std::snprintf(text, sizeof text, "%g", f);
   return text;
 }
-
-}  // namespace
-
-namespace {
 
 // A patch walked as voxels, and the albedo whose homogeneous block (same geometry, same random
 // numbers) shows what the voxels show: first guess through the slab's curve, R(linear albedo)
@@ -285,11 +282,7 @@ std::vector<glm::dvec3> colorchecker_targets(std::vector<std::string>* names) {
   if (names) names->clear();
   for (const ColorCheckerPatch& p : colorchecker_patches()) {
     targets.push_back(srgb8_to_linear(p.srgb[0], p.srgb[1], p.srgb[2]));
-    if (names) {
-      char text[64];
-      std::snprintf(text, sizeof text, "colorchecker %02d %s", p.index, p.name);
-      names->push_back(text);
-    }
+    if (names) names->push_back(colorchecker_name(p));
   }
   return targets;
 }

@@ -10,6 +10,7 @@
 #include "core/common/error.h"
 #include "core/predict/fresnel.h"
 #include "core/predict/slab.h"
+#include "formats/comment_lines.h"
 #include "formats/reflectance_curve_io.h"
 
 namespace unscatter {
@@ -61,8 +62,7 @@ void write_monte_carlo_curve(const MonteCarloCurve& curve, const fs::path& path,
                              const std::string& comment) {
   std::ofstream out(path, std::ios::binary);
   if (!out) throw OutputError(path.string() + ": cannot create the reflectance curve file");
-  std::istringstream lines(comment);
-  for (std::string line; std::getline(lines, line);) out << "# " << line << "\n";
+  write_comment_lines(out, comment);
   out << "albedo\treflectance\tstderr\n";
   char row[96];
   for (size_t i = 0; i < curve.albedo.size(); ++i) {

@@ -108,9 +108,7 @@ CalibrationChart make_calibration_chart(const PrinterProfile& profile,
     float sum = 0.0f;
     for (float& f : m) sum += (f = std::max(f, 0.0f));
     for (float& f : m) f /= sum > 0.0f ? sum : 1.0f;
-    char text[64];
-    std::snprintf(text, sizeof text, "colorchecker %02d %s", cc.index, cc.name);
-    add_mixture(text, m);
+    add_mixture(colorchecker_name(cc), m);
   }
   const std::pair<MaterialRole, const char*> layers[5] = {{MaterialRole::Cyan, "cyan"},
                                                           {MaterialRole::Magenta, "magenta"},

@@ -5,6 +5,7 @@
 #include <sstream>
 
 #include "core/common/error.h"
+#include "formats/comment_lines.h"
 
 namespace unscatter {
 namespace {
@@ -18,8 +19,7 @@ void write_gamut_tsv(const GamutBoundary& gamut, const std::filesystem::path& pa
                      const std::string& comment) {
   std::ofstream out(path, std::ios::binary);
   if (!out) throw OutputError(path.string() + ": cannot write the gamut file");
-  std::istringstream lines(comment);
-  for (std::string line; std::getline(lines, line);) out << "# " << line << "\n";
+  write_comment_lines(out, comment);
   out << "# segment maxima in CIE LCh (D65): the largest chroma a mixture reaches per hue sector "
          "(360/hue_sectors degrees) and lightness step (L = step); steps absent: none\n";
   char text[128];

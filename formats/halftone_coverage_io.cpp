@@ -5,6 +5,7 @@
 #include <sstream>
 
 #include "core/common/error.h"
+#include "formats/comment_lines.h"
 
 namespace unscatter {
 namespace {
@@ -21,8 +22,7 @@ void write_halftone_coverage_tsv(const HalftoneCoverage& coverage,
                                  const std::filesystem::path& path, const std::string& comment) {
   std::ofstream out(path, std::ios::binary);
   if (!out) throw OutputError(path.string() + ": cannot write the halftone coverage file");
-  std::istringstream lines(comment);
-  for (std::string line; std::getline(lines, line);) out << "# " << line << "\n";
+  write_comment_lines(out, comment);
   out << "# effective fraction e(f) of each ink's halftoned voxels per R, G, B channel at the "
          "fraction f of a thick single-ink patch; e(0) = 0, e(1) = 1, linear between knots\n";
   char text[96];

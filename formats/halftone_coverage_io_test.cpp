@@ -36,7 +36,10 @@ TEST(HalftoneCoverageTsv, RoundTripsExactly) {
 
 std::string row(double f, double e) {
   std::string text = std::to_string(f);
-  for (int k = 0; k < 12; ++k) text += "\t" + std::to_string(e);
+  for (int k = 0; k < 12; ++k) {
+    text += '\t';
+    text += std::to_string(e);
+  }
   return text + "\n";
 }
 

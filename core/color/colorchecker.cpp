@@ -1,5 +1,7 @@
 #include "core/color/colorchecker.h"
 
+#include <cstdio>
+
 namespace unscatter {
 
 const std::array<ColorCheckerPatch, 24>& colorchecker_patches() {
@@ -31,6 +33,12 @@ const std::array<ColorCheckerPatch, 24>& colorchecker_patches() {
       {24, "black 2", {50, 50, 50}},          // #323232
   }};
   return patches;
+}
+
+std::string colorchecker_name(const ColorCheckerPatch& patch) {
+  char text[64];
+  std::snprintf(text, sizeof text, "colorchecker %02d %s", patch.index, patch.name);
+  return text;
 }
 
 }  // namespace unscatter
