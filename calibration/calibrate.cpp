@@ -13,6 +13,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "calibration/calibration_chart.h"
 #include "calibration/reflectance_mc.h"
 #include "core/color/color.h"
 #include "core/common/error.h"
@@ -22,7 +23,9 @@
 #include "formats/comment_lines.h"
 #include "formats/gamut_io.h"
 #include "formats/halftone_coverage_io.h"
+#include "formats/measured_patches_io.h"
 #include "formats/profile_json.h"
+#include "formats/text_fields.h"
 
 namespace unscatter {
 
@@ -33,24 +36,6 @@ namespace fs = std::filesystem;
 // DESIGN section 3: linear display values are clamped here before inverting R, so that a
 // channel a material does not reflect at all (cyan's red) still gets a finite albedo.
 constexpr double kMinDisplayLinear = 0.001;
-
-std::string lower(std::string_view s) {
-  std::string out(s);
-  for (char& c : out) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-  return out;
-}
-
-std::string_view trim(std::string_view s) {
-  const size_t begin = s.find_first_not_of(" \t\r");
-  if (begin == std::string_view::npos) return {};
-  const size_t end = s.find_last_not_of(" \t\r");
-  return s.substr(begin, end - begin + 1);
-}
-
-bool parse_int(std::string_view text, int& out) {
-  const auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), out);
-  return !text.empty() && ec == std::errc() && end == text.data() + text.size();
-}
 
 // Quotes a command-line word for a POSIX shell when it needs quoting.
 std::string shell_word(const std::string& word) {
@@ -115,6 +100,14 @@ std::string rebuilt_command(const CalibrateOptions& o) {
     command += std::string(" --tonal-model ") + tonal_model_name(o.tonal_model);
     if (o.halftone.block.spp != HalftoneFitOptions{}.block.spp)
       command += " --patch-spp " + std::to_string(o.halftone.block.spp);
+  }
+  if (!o.measured.empty()) {
+    command += " --measured " + shell_word(o.measured.generic_string());
+    if (!o.chart.empty()) command += " --chart " + shell_word(o.chart.generic_string());
+    if (o.material_fit.block.spp != MaterialFitOptions{}.block.spp)
+      command += " --fit-spp " + std::to_string(o.material_fit.block.spp);
+    if (o.material_fit.sweeps != MaterialFitOptions{}.sweeps)
+      command += " --fit-sweeps " + std::to_string(o.material_fit.sweeps);
   }
   if (o.seed != 0) command += " --seed " + std::to_string(o.seed);
   if (!o.id.empty()) command += " --id " + shell_word(o.id);
@@ -325,11 +318,16 @@ CalibrationResult calibrate(const CalibrateOptions& options, Interrupter& interr
                       ": is the base profile itself; a calibration writes a new profile that "
                       "inherits it");
 
-  // R_mc, traced with the base's optics unless given: one g and index for every material.
+  // R_mc, traced with the base's optics unless given: one g and index for every material. A
+  // base calibrated with a traced curve hands it down (it depends on g and the index alone).
   MonteCarloCurve traced;
   CalibrateOptions with_curve = options;
   if (options.reflectance_model == ReflectanceModel::MonteCarlo &&
-      options.monte_carlo_curve.empty()) {
+      options.monte_carlo_curve.empty() && !options.measured.empty() &&
+      !profile.reflectance_curve.empty())
+    with_curve.monte_carlo_curve = profile.reflectance_curve;
+  if (options.reflectance_model == ReflectanceModel::MonteCarlo &&
+      with_curve.monte_carlo_curve.empty()) {
     MonteCarloCurveOptions curve_options;
     curve_options.g = profile.material(MaterialRole::White).g.x;
     for (MaterialRole role : kMixingRoles)
@@ -361,13 +359,51 @@ CalibrationResult calibrate(const CalibrateOptions& options, Interrupter& interr
                                                : read_patch_colors(options.patches, profile);
 
   CalibrationResult result;
+  if (!options.measured.empty()) {
+    // The chart as it was printed: its patch list, or the one the base makes.
+    const std::string chart_source =
+        options.chart.empty() ? "the chart calibration-chart --profile " + profile.id + " makes"
+                              : options.chart.string();
+    const std::vector<CalibrationPatch> chart =
+        options.chart.empty() ? make_calibration_chart(profile).patches
+                              : read_calibration_chart_csv(options.chart, profile);
+    const std::vector<ChartMeasurement> measured = match_chart_measurements(
+        chart, read_measured_patches(options.measured), options.measured.string(), chart_source);
+    MaterialFitOptions fit_options = options.material_fit;
+    fit_options.block.seed = options.seed;
+    if (log)
+      *log << "material fit: " << measured.size() << " measured patches of " << chart_source << ", "
+           << fit_options.block.spp << " paths per sample, " << fit_options.sweeps << " sweeps\n";
+    result.material_fit = fit_materials(profile, measured, fit_options, interrupter, log);
+    profile.materials = result.material_fit.materials;
+    if (log) {
+      const MaterialFit& fit = result.material_fit;
+      const MaterialFitSummary summary = summarize_material_fit(fit);
+      char line[200];
+      std::snprintf(line, sizeof line,
+                    "materials fitted in %.0f s: chart dE00 mean %.2f -> %.2f, max %.2f\n",
+                    fit.seconds, summary.mean_before, summary.mean_after, summary.max_after);
+      *log << line;
+      for (MaterialRole role : kMixingRoles) {
+        const Material& m = profile.material(role);
+        const MaterialUncertainty& u = fit.uncertainty[size_t(role)];
+        std::snprintf(line, sizeof line,
+                      "  %-8s sigma_t %.3f %.3f %.3f 1/mm (sd %.0f %.0f %.0f %%)  albedo "
+                      "%.6f %.6f %.6f\n",
+                      role_name(role), m.sigma_t.x, m.sigma_t.y, m.sigma_t.z, 100 * u.sigma_t.x,
+                      100 * u.sigma_t.y, 100 * u.sigma_t.z, m.albedo.x, m.albedo.y, m.albedo.z);
+        *log << line;
+      }
+    }
+  }
   for (size_t i = 0; i < kMixingRoles.size(); ++i) {
     Material& m = profile.materials[static_cast<size_t>(profile.material_index(kMixingRoles[i]))];
     if (auto it = patches.find(m.role); it != patches.end()) m.display_srgb = it->second;
-    m.albedo = albedo_from_display(curve, m.display_srgb);
+    if (options.measured.empty()) m.albedo = albedo_from_display(curve, m.display_srgb);
+    result.sigma_t[i] = m.sigma_t;
     result.display_srgb[i] = m.display_srgb;
     result.albedo[i] = m.albedo;
-    if (log) {
+    if (log && options.measured.empty()) {
       char line[160];
       std::snprintf(line, sizeof line, "  %-8s %-16s display %3d %3d %3d  albedo %.6f %.6f %.6f\n",
                     role_name(m.role), m.name.c_str(), m.display_srgb[0], m.display_srgb[1],
@@ -480,6 +516,14 @@ CalibrationResult calibrate(const CalibrateOptions& options, Interrupter& interr
                                  "halftoned patches of profile " + id + "\n" + command);
     });
   }
+  const std::string fit_relative = stem + ".data/material_fit.tsv";
+  if (!options.measured.empty()) {
+    result.material_fit_path = out_dir / fit_relative;
+    write_atomically(result.material_fit_path, [&](const fs::path& path) {
+      write_material_fit_tsv(result.material_fit, path,
+                             "material fit of profile " + id + "\n" + command);
+    });
+  }
   const std::string curve_relative = stem + ".data/reflectance_mc.tsv";
   if (!traced.albedo.empty()) {
     result.curve_path = out_dir / curve_relative;
@@ -503,6 +547,12 @@ CalibrationResult calibrate(const CalibrateOptions& options, Interrupter& interr
       m["display_srgb"] = {result.display_srgb[i][0], result.display_srgb[i][1],
                            result.display_srgb[i][2]};
     m["albedo"] = {result.albedo[i].x, result.albedo[i].y, result.albedo[i].z};
+    if (!options.measured.empty()) {
+      char text[96];
+      std::snprintf(text, sizeof text, "%.9g %.9g %.9g 1/mm", result.sigma_t[i].x,
+                    result.sigma_t[i].y, result.sigma_t[i].z);
+      m["sigma_t"] = text;
+    }
     materials[role_name(kMixingRoles[i])] = m;
   }
   doc["materials"] = materials;
@@ -542,6 +592,30 @@ CalibrationResult calibrate(const CalibrateOptions& options, Interrupter& interr
       residual["colorchecker_max"] = check.max;
     }
     c["residual_de00"] = residual;
+  }
+  if (!options.measured.empty()) {
+    const MaterialFit& fit = result.material_fit;
+    nlohmann::ordered_json& c = doc["calibration"];
+    c["display_colors"] = "fitted to measured chart " + options.measured.filename().string();
+    c["measured"] = options.measured.filename().string();
+    c["material_fit"] = fit_relative;
+    c["fit_block_mm"] = {options.material_fit.block.width_mm, options.material_fit.block.width_mm,
+                         options.material_fit.block.thickness_mm};
+    c["fit_sensor_mm"] = options.material_fit.block.sensor_mm;
+    c["fit_spp"] = options.material_fit.block.spp;
+    c["fit_sweeps"] = options.material_fit.sweeps;
+    const MaterialFitSummary summary = summarize_material_fit(fit);
+    if (!c.contains("residual_de00")) c["residual_de00"] = nlohmann::ordered_json::object();
+    c["residual_de00"]["measured_before_mean"] = summary.mean_before;
+    c["residual_de00"]["measured_mean"] = summary.mean_after;
+    c["residual_de00"]["measured_max"] = summary.max_after;
+    nlohmann::ordered_json sd = nlohmann::ordered_json::object();
+    for (MaterialRole role : kMixingRoles) {
+      const MaterialUncertainty& u = fit.uncertainty[size_t(role)];
+      sd[role_name(role)] = {{"sigma_t", {u.sigma_t.x, u.sigma_t.y, u.sigma_t.z}},
+                             {"albedo", {u.albedo.x, u.albedo.y, u.albedo.z}}};
+    }
+    c["fit_relative_sd"] = sd;
   }
   const std::string text = compact_number_arrays(doc.dump(2)) + "\n";
   write_atomically(result.profile_path, [&](const fs::path& path) {

@@ -9,7 +9,8 @@
 // The host wires it as
 //   unscatter calibrate [--base NAME|PATH] [--out PROFILE.json] [--table-size N]
 //       [--mixture-levels N] [--patches CSV] [--reflectance elek2017-eq4|monte-carlo]
-//       [--curve-spp N] [--tonal-model linear|halftone] [--patch-spp N] [--seed N]
+//       [--curve-spp N] [--tonal-model linear|halftone] [--patch-spp N]
+//       [--measured FILE.csv [--chart PATCHES.csv] [--fit-spp N] [--fit-sweeps N]] [--seed N]
 //       [--id ID] [--name TEXT] [--threads N]
 // filling CalibrateOptions and calling calibrate_command().
 #include <array>
@@ -24,6 +25,7 @@
 #include <glm/vec3.hpp>
 
 #include "calibration/halftone_calibration.h"
+#include "calibration/material_fit.h"
 #include "core/common/interrupter.h"
 #include "core/halftone/cmykw_mixture.h"
 #include "core/profile/printer_profile.h"
@@ -64,6 +66,14 @@ struct CalibrateOptions {
   /// tonal_model Halftone: check the finished table on the 24 ColorChecker colours, halftoned
   /// and predicted (recorded as the profile's residuals).
   bool check_colorchecker = true;
+  /// A measured calibration chart (measured_patches_io.h): fit the materials to it by inverse
+  /// Monte Carlo (material_fit.h) instead of taking albedos from display colours.
+  std::filesystem::path measured;
+  /// The chart that was measured: its patches.csv; empty: the chart `calibration-chart
+  /// --profile <base>` makes.
+  std::filesystem::path chart;
+  /// The material fit: patch block, paths (--fit-spp), sweeps (--fit-sweeps).
+  MaterialFitOptions material_fit;
   std::uint64_t seed = 0;  ///< recorded; Eq. 4 calibration is deterministic and draws nothing
   /// Id of the new profile ([a-z0-9._-]); empty: the stem of `out`, or "<base id>-calibrated"
   /// when `out` is empty.
@@ -84,6 +94,7 @@ struct CalibrationResult {
   /// Display colour used and albedo found per mixing material, in Cmykw order.
   std::array<std::array<int, 3>, kMixingMaterials> display_srgb{};
   std::array<glm::dvec3, kMixingMaterials> albedo{};
+  std::array<glm::dvec3, kMixingMaterials> sigma_t{};  ///< extinction per material [1/mm]
   CmykwTable table;
   double table_seconds = 0.0;  ///< time spent building the table
   /// tonal_model Halftone: the fit, the ColorChecker check of the finished table, and the file
@@ -91,6 +102,9 @@ struct CalibrationResult {
   HalftoneFit halftone_fit;
   std::vector<HalftonePatch> halftone_check;
   std::filesystem::path coverage_path, halftone_patches_path;
+  /// measured: the material fit and its patches' file ("<stem>.data/material_fit.tsv").
+  MaterialFit material_fit;
+  std::filesystem::path material_fit_path;
 };
 
 /// Profile spelling of a tonal model ("linear", "halftone").

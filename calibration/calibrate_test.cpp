@@ -12,10 +12,13 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include "calibration/calibration_chart.h"
+#include "calibration/material_fit.h"
 #include "calibration/reflectance_mc.h"
 #include "core/color/color.h"
 #include "core/common/error.h"
 #include "formats/cmykw_table_io.h"
+#include "formats/measured_patches_io.h"
 #include "formats/profile_json.h"
 #include "tests/test_support.h"
 
@@ -219,6 +222,119 @@ TEST(Calibrate, HalftoneTonalModelIsFittedRecordedAndLoaded) {
 
 // ---------------------------------------------------------------------------------------------
 // Albedos
+
+// A chart of a few pure patches (its patches.csv), "printed and measured" by a synthetic printer.
+struct MeasuredChart {
+  fs::path chart_csv, measured_csv;
+  PrinterProfile printer;
+};
+
+MeasuredChart measured_small_chart(const fs::path& dir, const PrinterProfile& j750) {
+  CalibrationChart chart = make_calibration_chart(j750);
+  std::vector<CalibrationPatch> keep;
+  for (const CalibrationPatch& p : chart.patches)
+    if (p.name == "white" || p.name.find("100%") != std::string::npos ||
+        (p.layer && p.layer_mm == 0.5))
+      keep.push_back(p);
+  chart.patches = keep;
+  MeasuredChart m;
+  m.chart_csv = dir / "patches.csv";
+  write_file(m.chart_csv, calibration_chart_csv(chart, j750));
+  m.printer = synthetic_printer(j750, 0.05, 0.2, 3);
+  const std::vector<glm::dvec3> truth =
+      predict_chart_patches(j750, keep, chart_patch_block(chart.options, 16, 9), &m.printer);
+  m.measured_csv = dir / "measured.csv";
+  write_measured_patches(measure_with_noise(keep, truth, 0.3, 4), m.measured_csv, "synthetic");
+  return m;
+}
+
+// calibrate --measured end to end at a handful of paths: the fit runs, the child profile holds
+// the fitted sigma_t and albedo, records the fit and loads for printing; the appearance moved
+// toward the measurement (the parameters' recovery is material_fit_test's and the bench's).
+TEST(Calibrate, MeasuredChartFitsTheMaterialsIntoAChildProfile) {
+  testing::TempDir tmp;
+  const PrinterProfile j750 = testing::shipped_profile("j750");
+  const MeasuredChart m = measured_small_chart(tmp.path, j750);
+  CalibrateOptions options;
+  options.base = "j750";
+  options.profile_dirs = {shipped_dir()};
+  options.out = tmp.path / "fitted.json";
+  options.table_size = 5;
+  options.mixture_levels = 4;
+  options.reflectance_model = ReflectanceModel::MonteCarlo;
+  options.measured = m.measured_csv;
+  options.chart = m.chart_csv;
+  options.material_fit.block.spp = 16;
+  options.material_fit.sweeps = 2;
+  std::ostringstream log;
+  const CalibrationResult result = calibrate(options, null_interrupter(), &log);
+  EXPECT_NE(log.str().find("materials fitted"), std::string::npos) << log.str();
+  const PrinterProfile fitted = load_profile(options.out, {shipped_dir()}, ProfileUse::Print);
+  const glm::dvec3 cyan_fitted =
+      result.material_fit.materials[size_t(j750.material_index(MaterialRole::Cyan))].sigma_t;
+  for (int c = 0; c < 3; ++c)  // written with 9 digits
+    EXPECT_NEAR(fitted.material(MaterialRole::Cyan).sigma_t[c], cyan_fitted[c],
+                1e-7 * cyan_fitted[c]);
+  EXPECT_NE(fitted.material(MaterialRole::Cyan).sigma_t, j750.material(MaterialRole::Cyan).sigma_t);
+  EXPECT_EQ(fitted.material(MaterialRole::Clear).sigma_t,
+            j750.material(MaterialRole::Clear).sigma_t);
+  const MaterialFitSummary summary = summarize_material_fit(result.material_fit);
+  EXPECT_LT(summary.mean_after, 0.6 * summary.mean_before) << log.str();
+  const nlohmann::json doc = nlohmann::json::parse(read_file(options.out));
+  EXPECT_EQ(doc["inherits"], "j750");
+  EXPECT_EQ(doc["calibration"]["measured"], "measured.csv");
+  EXPECT_EQ(doc["calibration"]["fit_spp"], 16);
+  EXPECT_TRUE(doc["calibration"]["residual_de00"].contains("measured_mean"));
+  EXPECT_NE(doc["calibration"]["command"].get<std::string>().find("--measured"), std::string::npos);
+  const std::string tsv = read_file(tmp.path / "fitted.data" / "material_fit.tsv");
+  EXPECT_NE(tsv.find("cyan 0.5 mm on white"), std::string::npos);
+}
+
+// A measurement of another chart is refused before anything is fitted or written, naming the
+// file, the patch and the chart; so is one that leaves patches out.
+TEST(Calibrate, MeasurementsOfAnotherChartAreRefused) {
+  testing::TempDir tmp;
+  const PrinterProfile j750 = testing::shipped_profile("j750");
+  CalibrationChart chart = make_calibration_chart(j750);
+  chart.patches.resize(3);
+  write_file(tmp.path / "patches.csv", calibration_chart_csv(chart, j750));
+  auto run = [&](const std::string& measured) {
+    write_file(tmp.path / "measured.csv", measured);
+    CalibrateOptions options;
+    options.base = "j750";
+    options.profile_dirs = {shipped_dir()};
+    options.out = tmp.path / "out" / "fitted.json";
+    options.measured = tmp.path / "measured.csv";
+    options.chart = tmp.path / "patches.csv";
+    calibrate(options);
+  };
+  const std::string file = (tmp.path / "measured.csv").string();
+  expect_error<InputError>(
+      [&] {
+        run("SAMPLE_ID,SAMPLE_NAME,LAB_L,LAB_A,LAB_B\n1,white,90,0,0\n2,cyan 100%,50,-30,-40\n"
+            "3,cyan 50%,50,60,0\n4,extra,50,0,0\n");
+      },
+      {file + ":5: patch 4 is not on the chart", "patches.csv has patches 1..3"});
+  expect_error<InputError>(
+      [&] {
+        run("SAMPLE_ID,SAMPLE_NAME,LAB_L,LAB_A,LAB_B\n1,white,90,0,0\n2,cyan 50%,50,-30,-40\n"
+            "3,cyan 100%,50,60,0\n");
+      },
+      {file + ":3: patch 2 is 'cyan 50%' here but 'cyan 100%' on the chart"});
+  expect_error<InputError>(
+      [&] { run("SAMPLE_ID,LAB_L,LAB_A,LAB_B\n1,90,0,0\n"); },
+      {file + ": 2 of the chart's 3 patches are not measured: 2 (cyan 100%), 3 (cyan 50%)"});
+  EXPECT_FALSE(fs::exists(tmp.path / "out"));
+  // The command line says the same.
+  std::string output;
+  EXPECT_NE(testing::run_unscatter("calibrate --base j750 --measured " + file + " --chart " +
+                                       (tmp.path / "patches.csv").string() + " --out " +
+                                       (tmp.path / "out" / "fitted.json").string(),
+                                   &output),
+            0);
+  EXPECT_NE(output.find("are not measured"), std::string::npos) << output;
+  EXPECT_FALSE(fs::exists(tmp.path / "out"));
+}
 
 TEST(Calibrate, AlbedosInvertTheCurveAtTheDisplayColours) {
   const ReflectanceCurve R = ReflectanceCurve::eq4();

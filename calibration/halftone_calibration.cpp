@@ -16,19 +16,6 @@ namespace {
 
 constexpr int kInks = kMixingMaterials - 1;
 
-// Keeps one stage on the progress line ("halftone patches 40%") while each patch's own stages
-// (voxelize, halftone, predict) run: theirs pass through for cancellation only.
-class PatchInterrupter : public Interrupter {
- public:
-  explicit PatchInterrupter(Interrupter& outer) : outer_(outer) {}
-  void set_percent(int percent) { percent_ = percent; }
-  bool wasInterrupted(int) override { return outer_.wasInterrupted(percent_); }
-
- private:
-  Interrupter& outer_;
-  int percent_ = 0;
-};
-
 const char* const kInkNames[kInks] = {"cyan", "magenta", "yellow", "black"};
 
 std::array<double, kMixingMaterials> as_doubles(const Cmykw& m) {

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <string>
 #include <utility>
+#include <vector>
 
 #include <glm/common.hpp>
 #include <glm/exponential.hpp>
@@ -25,8 +26,12 @@ struct PatchPredictor::Impl {
   openvdb::Vec3SGrid::Ptr volume;
   HalftoneOptions halftone;
 
-  PatchPrediction run(PrinterProfile patch_profile, const Cmykw& fractions, std::uint64_t patch,
-                      Interrupter& interrupter) const;
+  MaterialGrid print(PrinterProfile patch_profile, const Cmykw& fractions,
+                     Interrupter& interrupter) const;
+  PatchPrediction walk(const MaterialGrid& medium, const PrinterProfile& optics,
+                       std::uint64_t patch, Interrupter& interrupter) const;
+  PatchPrediction run(const PrinterProfile& patch_profile, const Cmykw& fractions,
+                      std::uint64_t patch, Interrupter& interrupter) const;
 };
 
 PatchPredictor::PatchPredictor(const PrinterProfile& profile, const PatchPredictionOptions& options,
@@ -128,23 +133,25 @@ PatchPrediction PatchPredictor::predict_homogeneous(const glm::dvec3& sigma_t,
   return impl_->run(profile, Cmykw{0, 0, 0, 0, 1}, patch, interrupter);
 }
 
-PatchPrediction PatchPredictor::Impl::run(PrinterProfile patch_profile, const Cmykw& fractions,
-                                          std::uint64_t patch, Interrupter& interrupter) const {
-  const Impl& d = *this;
-  const auto start = std::chrono::steady_clock::now();
+MaterialGrid PatchPredictor::Impl::print(PrinterProfile patch_profile, const Cmykw& fractions,
+                                         Interrupter& interrupter) const {
   // The print path halftones what the RGB -> CMYKW table says; a table that says `fractions`
   // for every colour (but black at RGB 0, the liner) makes it halftone the patch's mixture
   // exactly as a print's volume.
   patch_profile.cmykw.size = 2;
   patch_profile.cmykw.nodes.assign(8, fractions);
   patch_profile.cmykw.nodes[0] = Cmykw{0, 0, 0, 1, 0};
-  const MaterialGrid medium = build_material_grid(d.job.grid, *d.volume, d.job.printer, d.halftone,
-                                                  patch_profile, interrupter);
+  return build_material_grid(job.grid, *volume, job.printer, halftone, patch_profile, interrupter);
+}
+
+PatchPrediction PatchPredictor::Impl::walk(const MaterialGrid& medium, const PrinterProfile& optics,
+                                           std::uint64_t patch, Interrupter& interrupter) const {
+  const auto start = std::chrono::steady_clock::now();
   SurfacePredictionOptions paths;
-  paths.spp = d.options.spp;
-  paths.seed = hash_key(d.options.seed, patch, 0, 0x7a7c4);
-  const SurfacePrediction p = predict_surface_samples(d.sensors, medium, *d.job.boundary,
-                                                      patch_profile, paths, interrupter);
+  paths.spp = options.spp;
+  paths.seed = hash_key(options.seed, patch, 0, 0x7a7c4);
+  const SurfacePrediction p =
+      predict_surface_samples(sensors, medium, *job.boundary, optics, paths, interrupter);
   PatchPrediction result;
   result.samples = p.mean.size();
   const double n = double(result.samples);
@@ -156,6 +163,64 @@ PatchPrediction PatchPredictor::Impl::run(PrinterProfile patch_profile, const Cm
   result.stderr_of_mean = glm::sqrt(variance);
   result.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return result;
+}
+
+PatchPrediction PatchPredictor::Impl::run(const PrinterProfile& patch_profile,
+                                          const Cmykw& fractions, std::uint64_t patch,
+                                          Interrupter& interrupter) const {
+  const auto start = std::chrono::steady_clock::now();
+  const MaterialGrid medium = print(patch_profile, fractions, interrupter);
+  PatchPrediction result = walk(medium, patch_profile, patch, interrupter);
+  result.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return result;
+}
+
+MaterialGrid PatchPredictor::print_mixture(const Cmykw& fractions, Interrupter& interrupter) const {
+  return impl_->print(impl_->profile, fractions, interrupter);
+}
+
+MaterialGrid PatchPredictor::print_layer(MaterialRole layer, double layer_mm, MaterialRole base,
+                                         Interrupter& interrupter) const {
+  const Impl& d = *impl_;
+  if (!(layer_mm >= 0.0)) throw Error("patch prediction: a layer needs a thickness >= 0");
+  const MaterialGrid block = d.print(d.profile, Cmykw{0, 0, 0, 0, 1}, interrupter);
+  const uint8_t white = uint8_t(d.profile.material_index(MaterialRole::White));
+  const uint8_t layer_label = uint8_t(d.profile.material_index(layer));
+  const uint8_t base_label = uint8_t(d.profile.material_index(base));
+  const PrinterGrid& g = block.printer();
+  const int layers = int(std::lround(layer_mm / g.layer_mm));
+  // Per column, the top of its material: the layer is counted down from there.
+  std::vector<int> top(size_t(g.nx) * size_t(g.ny), -1);
+  for (int k = 0; k < g.nz; ++k)
+    for (int j = 0; j < g.ny; ++j)
+      for (int i = 0; i < g.nx; ++i)
+        if (block.label(i, j, k) == white) top[size_t(j) * size_t(g.nx) + size_t(i)] = k;
+  MaterialGridBuilder builder(g, d.profile);
+  MaterialSlice slice;
+  slice.width = g.nx;
+  slice.height = g.ny;
+  slice.labels.resize(size_t(g.nx) * size_t(g.ny));
+  for (int k = 0; k < g.nz; ++k) {
+    slice.index = k;
+    for (int j = 0; j < g.ny; ++j)
+      for (int i = 0; i < g.nx; ++i) {
+        uint8_t label = block.label(i, j, k);
+        if (label == white)
+          label = k > top[size_t(j) * size_t(g.nx) + size_t(i)] - layers ? layer_label : base_label;
+        // Slice rows run down y (printer_slices.h).
+        slice.labels[size_t(g.ny - 1 - j) * size_t(g.nx) + size_t(i)] = label;
+      }
+    builder.add(slice);
+  }
+  return builder.finish();
+}
+
+PatchPrediction PatchPredictor::walk(const MaterialGrid& voxels, std::uint64_t patch,
+                                     const PrinterProfile* optics, Interrupter& interrupter) const {
+  if (!optics) return impl_->walk(voxels, impl_->profile, patch, interrupter);
+  MaterialGrid trial = voxels;
+  trial.set_materials(*optics);
+  return impl_->walk(trial, *optics, patch, interrupter);
 }
 
 }  // namespace unscatter

@@ -12,9 +12,24 @@
 #include <glm/vec3.hpp>
 
 #include "core/common/interrupter.h"
+#include "core/predict/material_grid.h"
 #include "core/profile/printer_profile.h"
 
 namespace unscatter {
+
+/// Keeps one stage on the progress line ("halftone patches 40%") while each patch's own stages
+/// (voxelize, halftone, predict) run: theirs pass through for cancellation only.
+class PatchInterrupter : public Interrupter {
+ public:
+  explicit PatchInterrupter(Interrupter& outer) : outer_(outer) {}
+  /// The outer stage's progress, reported whenever a nested stage asks.
+  void set_percent(int percent) { percent_ = percent; }
+  bool wasInterrupted(int) override { return outer_.wasInterrupted(percent_); }
+
+ private:
+  Interrupter& outer_;
+  int percent_ = 0;
+};
 
 /// The block a patch is predicted on and how many paths.
 struct PatchPredictionOptions {
@@ -75,6 +90,23 @@ class PatchPredictor {
   PatchPrediction predict_homogeneous(const glm::dvec3& sigma_t, const glm::dvec3& albedo,
                                       std::uint64_t patch, const PrinterProfile* optics = nullptr,
                                       Interrupter& interrupter = null_interrupter()) const;
+
+  /// The voxels predict() walks for `fractions`: the block halftoned as a print's volume is.
+  MaterialGrid print_mixture(const Cmykw& fractions,
+                             Interrupter& interrupter = null_interrupter()) const;
+
+  /// The block as a layer patch of the calibration chart prints it: `layer` in the top
+  /// `layer_mm` of every column of the block's material (below the coat), `base` under it.
+  /// The layer is whole printer layers, as the chart's slices are.
+  MaterialGrid print_layer(MaterialRole layer, double layer_mm, MaterialRole base,
+                           Interrupter& interrupter = null_interrupter()) const;
+
+  /// Walks `voxels` (from print_mixture or print_layer) with the materials of `optics` (the
+  /// constructor's profile when null) and patch `patch`'s random numbers: the voxels stay as
+  /// printed while a fit tries materials. Deterministic whatever the thread count.
+  PatchPrediction walk(const MaterialGrid& voxels, std::uint64_t patch,
+                       const PrinterProfile* optics = nullptr,
+                       Interrupter& interrupter = null_interrupter()) const;
 
   /// Number of sensor samples per patch.
   std::size_t sensor_samples() const;

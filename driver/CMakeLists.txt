@@ -6,8 +6,7 @@ target_include_directories(unscatter_abi INTERFACE
 
 # The print job (model in, job folder out), shared by the driver library and tests.
 add_library(unscatter_driver STATIC print_job.cpp job_settings.cpp chart_model.cpp checkpoint.cpp
-                                    chart_measure.cpp job_report.cpp tray_job.cpp
-                                    calibration_chart.cpp)
+                                    chart_measure.cpp job_report.cpp tray_job.cpp)
 unscatter_target(unscatter_driver)
 target_link_libraries(unscatter_driver PUBLIC unscatter_formats unscatter_core unscatter_abi)
 set_target_properties(unscatter_driver PROPERTIES POSITION_INDEPENDENT_CODE ON)

@@ -45,6 +45,23 @@ CLI::App* add_calibrate_command(CLI::App& app, CalibrateArgs& args) {
                    "Paths per sample and channel of the halftone patches")
       ->capture_default_str()
       ->check(CLI::Range(std::uint64_t(1), std::uint64_t(1) << 20));
+  calibrate->add_option(
+      "--measured", options.measured,
+      "Measured calibration chart (CSV: SAMPLE_ID, SAMPLE_NAME, LAB_L/A/B D50 or RGB_R/G/B); "
+      "fits the materials' scattering and absorption to it by inverse Monte Carlo");
+  calibrate->add_option("--chart", options.chart,
+                        "The measured chart's patches.csv (default: the chart calibration-chart "
+                        "makes for --base)");
+  calibrate
+      ->add_option("--fit-spp", options.material_fit.block.spp,
+                   "Paths per sample and channel of the material fit's patches")
+      ->capture_default_str()
+      ->check(CLI::Range(std::uint64_t(1), std::uint64_t(1) << 20));
+  calibrate
+      ->add_option("--fit-sweeps", options.material_fit.sweeps,
+                   "Rounds of the material fit over white, black, cyan, magenta, yellow")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 50));
   calibrate->add_option("--threads", args.threads, "Worker threads (0: all cores)")
       ->capture_default_str()
       ->check(CLI::NonNegativeNumber);

@@ -5,8 +5,8 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 
+#include "calibration/calibration_chart.h"
 #include "core/common/error.h"
-#include "driver/calibration_chart.h"
 #include "driver/cli_progress.h"
 #include "driver/command_common.h"
 #include "driver/print_job.h"

@@ -1,7 +1,7 @@
 #pragma once
 // `unscatter calibration-chart --profile P --out DIR [--format F] [--force] [--quiet]`: writes
-// the calibration chart (driver/calibration_chart.h) as a printable job folder in the printer's
-// format, with DIR/patches.csv saying what each patch is and DIR/job.json. The host
+// the calibration chart (calibration/calibration_chart.h) as a printable job folder in the
+// printer's format, with DIR/patches.csv saying what each patch is and DIR/job.json. The host
 // (driver/main.cpp) adds the subcommand with add_calibration_chart_command() and, when it was
 // parsed, calls run_calibration_chart().
 #include <string>

@@ -9,6 +9,7 @@
 #include <string_view>
 
 #include "core/common/error.h"
+#include "formats/text_fields.h"
 
 namespace unscatter {
 
@@ -29,13 +30,6 @@ void append_fraction(std::string& line, float value) {
   }
   if (text == "-0") text = "0";
   line.append(text);
-}
-
-std::string_view trim(std::string_view s) {
-  const size_t begin = s.find_first_not_of(" \t\r");
-  if (begin == std::string_view::npos) return {};
-  const size_t end = s.find_last_not_of(" \t\r");
-  return s.substr(begin, end - begin + 1);
 }
 
 bool is_blank_or_comment(std::string_view line) {

@@ -19,6 +19,7 @@
 #include "formats/gamut_io.h"
 #include "formats/halftone_coverage_io.h"
 #include "formats/reflectance_curve_io.h"
+#include "formats/text_fields.h"
 
 namespace unscatter {
 namespace {
@@ -248,12 +249,6 @@ std::string suggestion(const std::string& key, const std::vector<std::string>& c
   std::string list;
   for (const auto& c : candidates) list += (list.empty() ? "" : ", ") + c;
   return " (known keys: " + list + ")";
-}
-
-bool parse_double(std::string_view text, double& out) {
-  if (text.empty()) return false;
-  auto [ptr, ec] = std::from_chars(text.data(), text.data() + text.size(), out);
-  return ec == std::errc() && ptr == text.data() + text.size() && std::isfinite(out);
 }
 
 const UnitDef* find_unit(std::string_view name) {

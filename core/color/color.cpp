@@ -102,7 +102,9 @@ glm::dvec3 lab_to_xyz(const glm::dvec3& lab) {
           kWhiteZ * f_inverse(fy - lab.z / 200.0)};
 }
 
-glm::dvec3 lab_to_linear_rgb(const glm::dvec3& lab) {
+namespace {
+
+glm::dvec3 xyz_to_linear_rgb(const glm::dvec3& xyz) {
   static const glm::dmat3 xyz_to_rgb = glm::inverse([] {
     glm::dmat3 m;
     for (int i = 0; i < 3; ++i) {
@@ -112,7 +114,32 @@ glm::dvec3 lab_to_linear_rgb(const glm::dvec3& lab) {
     }
     return m;
   }());
-  return xyz_to_rgb * lab_to_xyz(lab);
+  return xyz_to_rgb * xyz;
+}
+
+// The D50 white (ICC PCS) and Bradford's chromatic adaptation between D50 and D65
+// (Lindbloom's matrices; glm is column-major, so each constructor lists columns).
+const glm::dvec3 kWhiteD50(0.96422, 1.0, 0.82521);
+const glm::dmat3 kBradfordD50ToD65(0.9555766, -0.0282895, 0.0122982, -0.0230393, 1.0099416,
+                                   -0.0204830, 0.0631636, 0.0210077, 1.3299098);
+
+}  // namespace
+
+glm::dvec3 lab_to_linear_rgb(const glm::dvec3& lab) {
+  return xyz_to_linear_rgb(lab_to_xyz(lab));
+}
+
+glm::dvec3 lab_d50_to_linear_rgb(const glm::dvec3& lab_d50) {
+  // lab_to_xyz is relative to D65's white: rescale to D50's, then adapt.
+  const glm::dvec3 xyz_d50 =
+      lab_to_xyz(lab_d50) / glm::dvec3(kWhiteX, kWhiteY, kWhiteZ) * kWhiteD50;
+  return xyz_to_linear_rgb(kBradfordD50ToD65 * xyz_d50);
+}
+
+glm::dvec3 linear_rgb_to_lab_d50(const glm::dvec3& rgb) {
+  static const glm::dmat3 d65_to_d50 = glm::inverse(kBradfordD50ToD65);
+  const glm::dvec3 xyz_d50 = d65_to_d50 * linear_rgb_to_xyz(rgb);
+  return xyz_to_lab(xyz_d50 / kWhiteD50 * glm::dvec3(kWhiteX, kWhiteY, kWhiteZ));
 }
 
 double ciede2000(const glm::dvec3& lab1, const glm::dvec3& lab2) {

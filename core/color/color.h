@@ -1,5 +1,6 @@
 #pragma once
-// Colour conversions: sRGB <-> linear RGB, linear RGB -> CIELAB (D65), colour differences.
+// Colour conversions: sRGB <-> linear RGB, linear RGB <-> CIELAB (D65, and D50 for measuring
+// devices), colour differences.
 #include <glm/vec3.hpp>
 
 namespace unscatter {
@@ -23,6 +24,12 @@ glm::dvec3 linear_rgb_to_lab(const glm::dvec3& rgb);
 glm::dvec3 lab_to_xyz(const glm::dvec3& lab);
 /// CIELAB (D65) to linear RGB (not clamped: colours outside the sRGB gamut leave [0, 1]).
 glm::dvec3 lab_to_linear_rgb(const glm::dvec3& lab);
+
+/// CIELAB relative to D50 (the ICC connection space spectrophotometers report) to linear sRGB
+/// (D65), through Bradford's chromatic adaptation; not clamped.
+glm::dvec3 lab_d50_to_linear_rgb(const glm::dvec3& lab_d50);
+/// Linear sRGB to CIELAB D50, the inverse of lab_d50_to_linear_rgb.
+glm::dvec3 linear_rgb_to_lab_d50(const glm::dvec3& rgb);
 
 /// CIEDE2000 colour difference between two CIELAB colours (kL = kC = kH = 1).
 double ciede2000(const glm::dvec3& lab1, const glm::dvec3& lab2);

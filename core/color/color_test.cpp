@@ -122,6 +122,26 @@ constexpr std::array<Ciede2000Pair, 34> kSharmaPairs{{
     {{2.0776, 0.0795, -1.1350}, {0.9033, -0.0636, -0.5514}, 0.9082},
 }};
 
+// sRGB primaries in CIELAB D50 with Bradford adaptation, as Lindbloom's calculator and ICC
+// sRGB profiles give them; 0.3 allows for the matrices' rounding between sources.
+TEST(LabD50, SrgbPrimariesAndWhiteAreWhereIccPutsThem) {
+  struct Case {
+    glm::dvec3 rgb, lab;
+  };
+  const Case cases[] = {{{1, 1, 1}, {100.0, 0.0, 0.0}},
+                        {{1, 0, 0}, {54.29, 80.80, 69.89}},
+                        {{0, 1, 0}, {87.82, -79.29, 80.99}},
+                        {{0, 0, 1}, {29.57, 68.29, -112.03}}};
+  for (const Case& c : cases) {
+    const glm::dvec3 lab = linear_rgb_to_lab_d50(c.rgb);
+    for (int i = 0; i < 3; ++i) EXPECT_NEAR(lab[i], c.lab[i], 0.3) << c.rgb[0] << c.rgb[1] << i;
+  }
+  for (const glm::dvec3 rgb : {glm::dvec3(0.2, 0.5, 0.05), glm::dvec3(0.9, 0.01, 0.4)}) {
+    const glm::dvec3 back = lab_d50_to_linear_rgb(linear_rgb_to_lab_d50(rgb));
+    for (int i = 0; i < 3; ++i) EXPECT_NEAR(back[i], rgb[i], 1e-9);
+  }
+}
+
 TEST(Ciede2000, MatchesSharmaWuDalalTestData) {
   for (size_t i = 0; i < kSharmaPairs.size(); ++i) {
     const Ciede2000Pair& p = kSharmaPairs[i];

@@ -76,7 +76,31 @@ LabelOptics optics_of(const Material& m) {
   return o;
 }
 
+// Empty voxels inside the boundary (between the halftoned voxels and the coat's meshed outer
+// surface, or past the grid's faces) are filled with the coat: the clear material's optics.
+void fill_optics(std::array<LabelOptics, 256>& optics, const PrinterProfile& profile) {
+  optics.fill(optics_of(profile.material(MaterialRole::Clear)));
+  for (size_t m = 0; m < profile.materials.size(); ++m) optics[m] = optics_of(profile.materials[m]);
+}
+
+glm::dvec3 majorant_of(const std::array<LabelOptics, 256>& optics,
+                       const std::array<uint64_t, 256>& counts) {
+  glm::dvec3 majorant(0.0);
+  for (size_t label = 0; label < counts.size(); ++label)
+    if (counts[label] > 0) majorant = glm::max(majorant, optics[label].sigma_t);
+  return majorant;
+}
+
 }  // namespace
+
+void MaterialGrid::set_materials(const PrinterProfile& profile) {
+  for (size_t label = profile.materials.size(); label < size_t(kEmptyVoxel); ++label)
+    if (counts_[label] > 0)
+      throw Error("material grid: label " + std::to_string(label) + " has no material in " +
+                  profile.id);
+  fill_optics(optics_, profile);
+  majorant_ = majorant_of(optics_, counts_);
+}
 
 MaterialGridBuilder::MaterialGridBuilder(const PrinterGrid& printer,
                                          const PrinterProfile& profile) {
@@ -100,12 +124,7 @@ MaterialGridBuilder::MaterialGridBuilder(const PrinterGrid& printer,
   seen_.assign(size_t(printer.nz), 0);
   material_count_ = int(profile.materials.size());
 
-  // Empty voxels inside the boundary (between the halftoned voxels and the coat's meshed outer
-  // surface, or past the grid's faces) are filled with the coat: the clear material's optics.
-  const LabelOptics clear = optics_of(profile.material(MaterialRole::Clear));
-  g.optics_.fill(clear);
-  for (size_t m = 0; m < profile.materials.size(); ++m)
-    g.optics_[m] = optics_of(profile.materials[m]);
+  fill_optics(g.optics_, profile);
 }
 
 MaterialGridBuilder::~MaterialGridBuilder() = default;
@@ -215,9 +234,7 @@ MaterialGrid MaterialGridBuilder::finish() {
       if (!(g.bricks_[b] & MaterialGrid::kUniformBit)) g.bricks_[b] += offset;
   }
   compute_brick_reach();
-  g.majorant_ = glm::dvec3(0.0);
-  for (size_t label = 0; label < g.counts_.size(); ++label)
-    if (g.counts_[label] > 0) g.majorant_ = glm::max(g.majorant_, g.optics_[label].sigma_t);
+  g.majorant_ = majorant_of(g.optics_, g.counts_);
   return std::move(grid_);
 }
 

@@ -70,6 +70,12 @@ class MaterialGrid {
     return optics_[label_at(point_mm)];
   }
 
+  /// The same voxels with the materials of `profile` (its materials in the order and roles of
+  /// the one the grid was built with): a fit's trial parameters, a synthetic printer. Labels
+  /// and the brick structure are kept; optics and majorant are recomputed. Throws Error when
+  /// the grid holds a label the profile has no material for.
+  void set_materials(const PrinterProfile& profile);
+
   /// Per-channel majorant: the largest sigma_t over the labels present in the grid [1/mm].
   const glm::dvec3& majorant() const { return majorant_; }
 

@@ -31,6 +31,7 @@ add_library(unscatter_fuzz_io STATIC
   ${PROJECT_SOURCE_DIR}/formats/cmykw_table_io.cpp
   ${PROJECT_SOURCE_DIR}/formats/gamut_io.cpp
   ${PROJECT_SOURCE_DIR}/formats/halftone_coverage_io.cpp
+  ${PROJECT_SOURCE_DIR}/formats/measured_patches_io.cpp
   ${PROJECT_SOURCE_DIR}/formats/reflectance_curve_io.cpp
   ${PROJECT_SOURCE_DIR}/formats/atomic_output.cpp
   fuzz_input.cpp)
@@ -45,7 +46,8 @@ target_link_libraries(unscatter_fuzz_io
           PkgConfig::ZIP PkgConfig::LIB3MF)
 target_link_options(unscatter_fuzz_io PUBLIC ${UNSCATTER_SANITIZERS})
 
-set(UNSCATTER_FUZZ_TARGETS obj gltf ply 3mf vrml texture profile_json chart_json)
+set(UNSCATTER_FUZZ_TARGETS obj gltf ply 3mf vrml texture profile_json chart_json
+    measured_patches)
 foreach(name ${UNSCATTER_FUZZ_TARGETS})
   if(name STREQUAL "ply" OR name STREQUAL "3mf" OR name STREQUAL "vrml")
     add_executable(fuzz_${name} fuzz_mesh_file.cpp)

@@ -269,6 +269,17 @@ def profile_corpus():
     write("profile_json", "self_inherits.json", '{"inherits": "fuzz", "name": "fuzz"}')
 
 
+def measured_patches_corpus():
+    # Measurement exports: Lab D50 with names and quotes, 8-bit sRGB with tabs and an extra
+    # column, semicolons with the columns out of order.
+    write("measured_patches", "lab.csv", "SAMPLE_ID,SAMPLE_NAME,LAB_L,LAB_A,LAB_B\n"
+          "1,white,93.12,-0.41,2.05\n2,\"cyan 100%\",48.80,-31.22,-46.10\n")
+    write("measured_patches", "rgb_tabs.csv",
+          "# export\npatch\tRGB_R\tRGB_G\tRGB_B\tXYZ_X\n3\t255\t0\t128\t1\n4\t0\t0\t0\t2\n")
+    write("measured_patches", "semicolons.csv",
+          "SAMPLE_NAME;LAB_B;SAMPLE_ID;LAB_L;LAB_A\n\"a \"\"quoted\"\" name\";0;1;100;0\n")
+
+
 def main():
     unscatter = sys.argv[1] if len(sys.argv) > 1 else "build/bin/unscatter"
     shutil.rmtree(CORPUS, ignore_errors=True)
@@ -281,6 +292,7 @@ def main():
         vrml_corpus()
         texture_corpus(scratch)
         profile_corpus()
+        measured_patches_corpus()
     for folder in sorted(CORPUS.iterdir()):
         files = list(folder.iterdir())
         print("%-13s %2d files, %6d bytes" % (folder.name, len(files), sum(f.stat().st_size for f in files)))

@@ -15,7 +15,7 @@ seconds=${1:?usage: tests/fuzz/run.sh SECONDS [TARGET ...]}
 shift
 targets=("$@")
 if [ ${#targets[@]} -eq 0 ]; then
-  targets=(obj gltf ply 3mf vrml texture profile_json chart_json)
+  targets=(obj gltf ply 3mf vrml texture profile_json chart_json measured_patches)
 fi
 build=${FUZZ_BUILD:-build-fuzz}
 jobs=${JOBS:-$(nproc)}

@@ -1,7 +1,7 @@
 // The calibration chart: patches large enough to measure, apart and on the tray; every patch's
 // voxels are what its CSV row says (mixture fractions, layer thickness over its base, the coat
 // on top); numbers are set into the base; the slices do not depend on the thread count.
-#include "driver/calibration_chart.h"
+#include "calibration/calibration_chart.h"
 
 #include <gtest/gtest.h>
 
@@ -80,7 +80,7 @@ Probe probe(const CalibrationChart& chart, const PrinterProfile& profile) {
 TEST(CalibrationChart, PatchesAreMeasurableApartAndOnTheTray) {
   const PrinterProfile profile = testing::shipped_profile("j750");
   const CalibrationChart chart = make_calibration_chart(profile);
-  ASSERT_EQ(chart.patches.size(), 77u);  // 1 + 16 + 24 mixtures, 20 + 16 layers
+  ASSERT_EQ(chart.patches.size(), 85u);  // 1 + 16 + 24 mixtures, 20 + 20 + 4 layers
   int layers_on_black = 0, colorchecker = 0;
   for (size_t a = 0; a < chart.patches.size(); ++a) {
     const CalibrationPatch& p = chart.patches[a];
@@ -104,7 +104,7 @@ TEST(CalibrationChart, PatchesAreMeasurableApartAndOnTheTray) {
     layers_on_black += p.layer && p.base == MaterialRole::Black;
     colorchecker += p.name.rfind("colorchecker", 0) == 0;
   }
-  EXPECT_EQ(layers_on_black, 16);
+  EXPECT_EQ(layers_on_black, 20);  // C, M, Y, clear, white x 4
   EXPECT_EQ(colorchecker, 24);
   EXPECT_LE(chart.plate_x_mm, profile.tray_mm[0]);
   EXPECT_LE(chart.plate_y_mm, profile.tray_mm[1]);
@@ -178,7 +178,7 @@ TEST(CalibrationChart, CommandWritesAPrintableJobFolder) {
       << log;
   std::ifstream manifest_file(out / "job.json");
   const nlohmann::json manifest = nlohmann::json::parse(manifest_file);
-  EXPECT_EQ(manifest["calibration_chart"]["patches"], 77);
+  EXPECT_EQ(manifest["calibration_chart"]["patches"], 85);
   const auto slices = testing::slice_files(out);
   ASSERT_EQ(slices.size(), size_t(manifest["slice_count"].get<int>()));
   const RgbImage first = read_png(slices.front());
@@ -190,7 +190,7 @@ TEST(CalibrationChart, CommandWritesAPrintableJobFolder) {
   std::string line;
   int rows = 0;
   while (std::getline(csv, line)) ++rows;
-  EXPECT_EQ(rows, 78);
+  EXPECT_EQ(rows, 86);
   const std::filesystem::path bad = dir.path / "bad";
   EXPECT_NE(
       testing::run_unscatter("calibration-chart --patch-mm 5 --out '" + bad.string() + "'", &log),

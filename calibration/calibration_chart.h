@@ -9,6 +9,7 @@
 // prints look). Layer patches: the base material below, the layer material in the top
 // `layer_mm` of the patch.
 #include <array>
+#include <filesystem>
 #include <limits>
 #include <string>
 #include <vector>
@@ -57,7 +58,8 @@ struct CalibrationChart {
 /// The chart for `profile`: white; cyan, magenta, yellow and black pure and at 50, 25 and 12.5%
 /// in white; the 24 ColorChecker colours as the profile's RGB -> CMYKW table mixes them; and
 /// cyan, magenta, yellow, black and clear at 0.25, 0.5, 1 and 2 mm over white and over black
-/// (black over black left out): 77 patches.
+/// (black over black left out), white at those thicknesses over black, and two printer layers
+/// of each ink over white: 85 patches.
 /// Throws InputError when the options are out of range or the plate does not fit the tray.
 CalibrationChart make_calibration_chart(const PrinterProfile& profile,
                                         const CalibrationChartOptions& options = {});
@@ -70,5 +72,11 @@ void halftone_calibration_chart(const CalibrationChart& chart, const PrinterProf
 
 /// The patches as CSV: a header line, then one row per patch (documented in the README).
 std::string calibration_chart_csv(const CalibrationChart& chart, const PrinterProfile& profile);
+
+/// Reads a chart's patch list (calibration_chart_csv) back: ids, names, places, mixtures and
+/// layers, materials by `profile`'s names or roles. Throws InputError naming the file and line
+/// for another file, a repeated id, an unknown material or kind, or fractions not summing to 1.
+std::vector<CalibrationPatch> read_calibration_chart_csv(const std::filesystem::path& csv,
+                                                         const PrinterProfile& profile);
 
 }  // namespace unscatter

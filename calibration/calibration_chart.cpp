@@ -1,4 +1,4 @@
-#include "driver/calibration_chart.h"
+#include "calibration/calibration_chart.h"
 
 #include <tbb/blocked_range.h>
 #include <tbb/enumerable_thread_specific.h>
@@ -9,14 +9,17 @@
 #include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <fstream>
 #include <mutex>
+#include <set>
 #include <sstream>
 
 #include "core/color/color.h"
+#include "core/color/colorchecker.h"
 #include "core/common/error.h"
 #include "core/halftone/cmykw_mixture.h"
 #include "core/halftone/error_diffusion.h"
-#include "driver/chart_model.h"
+#include "formats/text_fields.h"
 
 namespace unscatter {
 namespace {
@@ -110,26 +113,34 @@ CalibrationChart make_calibration_chart(const PrinterProfile& profile,
     for (float& f : m) f /= sum > 0.0f ? sum : 1.0f;
     add_mixture(colorchecker_name(cc), m);
   }
-  const std::pair<MaterialRole, const char*> layers[5] = {{MaterialRole::Cyan, "cyan"},
-                                                          {MaterialRole::Magenta, "magenta"},
-                                                          {MaterialRole::Yellow, "yellow"},
-                                                          {MaterialRole::Black, "black"},
-                                                          {MaterialRole::Clear, "clear"}};
+  // White over black is what shows white's extinction (over a thick base of its own, a
+  // layer's thickness does not matter).
+  const std::pair<MaterialRole, const char*> layers[6] = {
+      {MaterialRole::Cyan, "cyan"},     {MaterialRole::Magenta, "magenta"},
+      {MaterialRole::Yellow, "yellow"}, {MaterialRole::Black, "black"},
+      {MaterialRole::Clear, "clear"},   {MaterialRole::White, "white"}};
+  auto add_layer = [&](MaterialRole role, const char* name, double t, MaterialRole base) {
+    CalibrationPatch p;
+    p.layer = true;
+    p.layer_material = role;
+    p.layer_mm = t;
+    p.base = base;
+    char text[64];
+    std::snprintf(text, sizeof text, "%s %g mm on %s", name, t,
+                  base == MaterialRole::White ? "white" : "black");
+    p.name = text;
+    chart.patches.push_back(p);
+  };
   for (const MaterialRole base : {MaterialRole::White, MaterialRole::Black})
     for (const auto& [role, name] : layers)
-      for (const double t : {0.25, 0.5, 1.0, 2.0}) {
-        if (role == base) continue;  // black on black is black
-        CalibrationPatch p;
-        p.layer = true;
-        p.layer_material = role;
-        p.layer_mm = t;
-        p.base = base;
-        char text[64];
-        std::snprintf(text, sizeof text, "%s %g mm on %s", name, t,
-                      base == MaterialRole::White ? "white" : "black");
-        p.name = text;
-        chart.patches.push_back(p);
-      }
+      for (const double t : {0.25, 0.5, 1.0, 2.0})
+        if (role != base) add_layer(role, name, t, base);  // black on black is black
+  // Two printer layers of each ink over white: an ink is optically thick at 0.25 mm in the
+  // channel it absorbs (yellow's blue: 5.7 free paths), so only a thinner layer shows how
+  // strongly it absorbs there rather than only its albedo.
+  const double thin_mm = 2.0 * profile.layer_mm;
+  for (size_t i = 0; i < 4; ++i)
+    add_layer(layers[i].first, layers[i].second, thin_mm, MaterialRole::White);
 
   const ReflectanceCurve curve = profile.reflectance_curve.empty()
                                      ? ReflectanceCurve::eq4()
@@ -273,7 +284,7 @@ std::string calibration_chart_csv(const CalibrationChart& chart, const PrinterPr
     } else {
       const glm::dvec3 srgb = linear_to_srgb(
           glm::dvec3(p.model_linear_rgb[0], p.model_linear_rgb[1], p.model_linear_rgb[2]));
-      std::snprintf(row, sizeof row, ",%.4f,%.4f,%.4f,%.4f,%.4f,,,,%d,%d,%d\n", p.mixture[0],
+      std::snprintf(row, sizeof row, ",%.6f,%.6f,%.6f,%.6f,%.6f,,,,%d,%d,%d\n", p.mixture[0],
                     p.mixture[1], p.mixture[2], p.mixture[3], p.mixture[4],
                     int(std::lround(255.0 * std::clamp(srgb.x, 0.0, 1.0))),
                     int(std::lround(255.0 * std::clamp(srgb.y, 0.0, 1.0))),
@@ -282,6 +293,70 @@ std::string calibration_chart_csv(const CalibrationChart& chart, const PrinterPr
     csv << row;
   }
   return csv.str();
+}
+
+std::vector<CalibrationPatch> read_calibration_chart_csv(const std::filesystem::path& csv,
+                                                         const PrinterProfile& profile) {
+  std::ifstream in(csv, std::ios::binary);
+  if (!in) throw InputError(csv.string() + ": cannot open the chart's patch list");
+  std::vector<CalibrationPatch> patches;
+  std::string line;
+  int number = 0;
+  auto fail = [&](const std::string& what) {
+    throw InputError(csv.string() + ":" + std::to_string(number) + ": " + what);
+  };
+  auto material = [&](const std::string& name) {
+    for (const Material& m : profile.materials)
+      if (lower(name) == lower(m.name) || lower(name) == role_name(m.role)) return m.role;
+    fail("material '" + name + "' is none of " + profile.id + "'s");
+    return MaterialRole::White;
+  };
+  auto number_at = [&](const std::vector<std::string>& f, size_t i, const char* what) {
+    double value = 0.0;
+    if (!parse_double(f[i], value)) fail(std::string(what) + " '" + f[i] + "' is not a number");
+    return value;
+  };
+  std::set<int> ids;
+  bool header = true;
+  while (std::getline(in, line)) {
+    ++number;
+    if (trim(line).empty() || trim(line).front() == '#') continue;
+    const std::vector<std::string> f = split_csv_fields(trim(line), ',');
+    if (header) {
+      if (f.size() < 14 || f[0] != "id" || f[1] != "kind")
+        fail("not a calibration chart's patch list (expected the header of patches.csv)");
+      header = false;
+      continue;
+    }
+    if (f.size() < 14) fail("expected at least 14 fields, found " + std::to_string(f.size()));
+    CalibrationPatch p;
+    if (!parse_int(f[0], p.id) || p.id <= 0) fail("id '" + f[0] + "' is not a patch number");
+    if (!ids.insert(p.id).second) fail("patch " + f[0] + " is listed twice");
+    p.name = f[2];
+    p.x_mm = number_at(f, 3, "x_mm");
+    p.y_mm = number_at(f, 4, "y_mm");
+    if (f[1] == "layer") {
+      p.layer = true;
+      p.layer_material = material(f[11]);
+      p.layer_mm = number_at(f, 12, "layer_mm");
+      p.base = material(f[13]);
+      if (!(p.layer_mm > 0.0)) fail("a layer needs a positive layer_mm");
+    } else if (f[1] == "mixture") {
+      float sum = 0.0f;
+      for (size_t i = 0; i < size_t(kMixingMaterials); ++i) {
+        const double v = number_at(f, 6 + i, "fraction");
+        if (!(v >= 0.0 && v <= 1.0)) fail("fraction '" + f[6 + i] + "' is outside 0..1");
+        sum += (p.mixture[i] = float(v));
+      }
+      if (std::abs(sum - 1.0f) > 0.01f) fail("the fractions do not sum to 1");
+      for (float& v : p.mixture) v /= sum;  // the file rounds them to 6 decimals
+    } else {
+      fail("kind '" + f[1] + "' is neither mixture nor layer");
+    }
+    patches.push_back(p);
+  }
+  if (patches.empty()) throw InputError(csv.string() + ": lists no patches");
+  return patches;
 }
 
 }  // namespace unscatter
