@@ -364,12 +364,19 @@ CalibrationResult calibrate(const CalibrateOptions& options, Interrupter& interr
     const std::string chart_source =
         options.chart.empty() ? "the chart calibration-chart --profile " + profile.id + " makes"
                               : options.chart.string();
+    CalibrationChartOptions chart_options;
     const std::vector<CalibrationPatch> chart =
-        options.chart.empty() ? make_calibration_chart(profile).patches
-                              : read_calibration_chart_csv(options.chart, profile);
+        options.chart.empty()
+            ? make_calibration_chart(profile).patches
+            : read_calibration_chart_csv(options.chart, profile, &chart_options.patch_mm);
     const std::vector<ChartMeasurement> measured = match_chart_measurements(
         chart, read_measured_patches(options.measured), options.measured.string(), chart_source);
     MaterialFitOptions fit_options = options.material_fit;
+    // The blocks are the chart's patches as printed (a chart of other patch sizes than the
+    // default says so in its patch list).
+    const PatchPredictionOptions chart_block = chart_patch_block(chart_options);
+    fit_options.block.width_mm = chart_block.width_mm;
+    fit_options.block.sensor_mm = chart_block.sensor_mm;
     fit_options.block.seed = options.seed;
     if (log)
       *log << "material fit: " << measured.size() << " measured patches of " << chart_source << ", "
@@ -384,6 +391,11 @@ CalibrationResult calibrate(const CalibrateOptions& options, Interrupter& interr
                     "materials fitted in %.0f s: chart dE00 mean %.2f -> %.2f, max %.2f\n",
                     fit.seconds, summary.mean_before, summary.mean_after, summary.max_after);
       *log << line;
+      for (const MaterialFitPatch& p : fit.patches) {
+        std::snprintf(line, sizeof line, "  patch %3d %-32s dE00 %5.2f -> %5.2f%s\n", p.id,
+                      p.name.c_str(), p.de00_before, p.de00_after, p.fitted ? "  (fitted)" : "");
+        *log << line;
+      }
       for (MaterialRole role : kMixingRoles) {
         const Material& m = profile.material(role);
         const MaterialUncertainty& u = fit.uncertainty[size_t(role)];
@@ -461,7 +473,7 @@ CalibrationResult calibrate(const CalibrateOptions& options, Interrupter& interr
   // The finished table's promise, checked on the ColorChecker as printed.
   if (options.tonal_model == TonalModel::Halftone && options.check_colorchecker) {
     PrinterProfile checked = profile;
-    checked.cmykw = result.table;
+    checked.cmykw = as_written(result.table);  // near white, the file's rounding shows
     HalftoneFitOptions check_options = options.halftone;
     check_options.block.seed = options.seed;
     const PatchPredictor predictor(checked, check_options.block, interrupter);
@@ -599,10 +611,10 @@ CalibrationResult calibrate(const CalibrateOptions& options, Interrupter& interr
     c["display_colors"] = "fitted to measured chart " + options.measured.filename().string();
     c["measured"] = options.measured.filename().string();
     c["material_fit"] = fit_relative;
-    c["fit_block_mm"] = {options.material_fit.block.width_mm, options.material_fit.block.width_mm,
-                         options.material_fit.block.thickness_mm};
-    c["fit_sensor_mm"] = options.material_fit.block.sensor_mm;
-    c["fit_spp"] = options.material_fit.block.spp;
+    const PatchPredictionOptions& block = fit.block;
+    c["fit_block_mm"] = {block.width_mm, block.width_mm, block.thickness_mm};
+    c["fit_sensor_mm"] = block.sensor_mm;
+    c["fit_spp"] = block.spp;
     c["fit_sweeps"] = options.material_fit.sweeps;
     const MaterialFitSummary summary = summarize_material_fit(fit);
     if (!c.contains("residual_de00")) c["residual_de00"] = nlohmann::ordered_json::object();

@@ -269,6 +269,7 @@ TEST(Calibrate, MeasuredChartFitsTheMaterialsIntoAChildProfile) {
   std::ostringstream log;
   const CalibrationResult result = calibrate(options, null_interrupter(), &log);
   EXPECT_NE(log.str().find("materials fitted"), std::string::npos) << log.str();
+  EXPECT_NE(log.str().find("cyan 0.5 mm on black"), std::string::npos) << log.str();
   const PrinterProfile fitted = load_profile(options.out, {shipped_dir()}, ProfileUse::Print);
   const glm::dvec3 cyan_fitted =
       result.material_fit.materials[size_t(j750.material_index(MaterialRole::Cyan))].sigma_t;
@@ -564,6 +565,8 @@ TEST(CmykwTableFile, RoundTripsToFiveDecimals) {
   for (size_t k = 0; k < 8; ++k)
     for (size_t i = 0; i < kMixingMaterials; ++i)
       EXPECT_NEAR(back.nodes[k][i], table.nodes[k][i], 5e-6) << k << " " << i;
+  // What the file holds, bit for bit, without writing it.
+  EXPECT_EQ(as_written(table).nodes, back.nodes);
 }
 
 TEST(CmykwTableFile, RejectsMalformedFilesNamingTheLine) {

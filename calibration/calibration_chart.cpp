@@ -296,7 +296,8 @@ std::string calibration_chart_csv(const CalibrationChart& chart, const PrinterPr
 }
 
 std::vector<CalibrationPatch> read_calibration_chart_csv(const std::filesystem::path& csv,
-                                                         const PrinterProfile& profile) {
+                                                         const PrinterProfile& profile,
+                                                         double* patch_mm) {
   std::ifstream in(csv, std::ios::binary);
   if (!in) throw InputError(csv.string() + ": cannot open the chart's patch list");
   std::vector<CalibrationPatch> patches;
@@ -317,6 +318,7 @@ std::vector<CalibrationPatch> read_calibration_chart_csv(const std::filesystem::
     return value;
   };
   std::set<int> ids;
+  double side = 0.0;
   bool header = true;
   while (std::getline(in, line)) {
     ++number;
@@ -335,6 +337,10 @@ std::vector<CalibrationPatch> read_calibration_chart_csv(const std::filesystem::
     p.name = f[2];
     p.x_mm = number_at(f, 3, "x_mm");
     p.y_mm = number_at(f, 4, "y_mm");
+    const double size = number_at(f, 5, "size_mm");
+    if (!(size >= 6.0 && size <= 50.0)) fail("size_mm '" + f[5] + "' is outside 6..50");
+    if (!patches.empty() && size != side) fail("size_mm differs from the patches above");
+    side = size;
     if (f[1] == "layer") {
       p.layer = true;
       p.layer_material = material(f[11]);
@@ -356,6 +362,7 @@ std::vector<CalibrationPatch> read_calibration_chart_csv(const std::filesystem::
     patches.push_back(p);
   }
   if (patches.empty()) throw InputError(csv.string() + ": lists no patches");
+  if (patch_mm) *patch_mm = side;
   return patches;
 }
 

@@ -76,7 +76,9 @@ std::string calibration_chart_csv(const CalibrationChart& chart, const PrinterPr
 /// Reads a chart's patch list (calibration_chart_csv) back: ids, names, places, mixtures and
 /// layers, materials by `profile`'s names or roles. Throws InputError naming the file and line
 /// for another file, a repeated id, an unknown material or kind, or fractions not summing to 1.
+/// `patch_mm`, when given, receives the patches' side (the size_mm column; all alike).
 std::vector<CalibrationPatch> read_calibration_chart_csv(const std::filesystem::path& csv,
-                                                         const PrinterProfile& profile);
+                                                         const PrinterProfile& profile,
+                                                         double* patch_mm = nullptr);
 
 }  // namespace unscatter

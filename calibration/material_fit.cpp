@@ -246,6 +246,7 @@ MaterialFit fit_materials(const PrinterProfile& profile,
   };
 
   MaterialFit fit;
+  fit.block = options.block;
   for (size_t p = 0; p < measured.size(); ++p) {
     MaterialFitPatch r;
     r.id = measured[p].patch.id;

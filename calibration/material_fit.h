@@ -92,6 +92,7 @@ struct MaterialFit {
   std::vector<double> mean_de00;
   /// Per material, Cmykw order (white, black, cyan, magenta, yellow fitted; clear untouched).
   std::array<MaterialUncertainty, kMixingMaterials> uncertainty{};
+  PatchPredictionOptions block;  ///< the patch block it walked
   double seconds = 0.0;
 };
 

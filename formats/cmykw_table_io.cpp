@@ -39,6 +39,19 @@ bool is_blank_or_comment(std::string_view line) {
 
 }  // namespace
 
+CmykwTable as_written(const CmykwTable& table) {
+  CmykwTable stored = table;
+  for (Cmykw& node : stored.nodes)
+    for (float& f : node) {
+      std::string text;
+      append_fraction(text, f);
+      double value = 0.0;
+      std::from_chars(text.data(), text.data() + text.size(), value);
+      f = static_cast<float>(value);
+    }
+  return stored;
+}
+
 void write_cmykw_table(const CmykwTable& table, const std::filesystem::path& path,
                        const std::string& comment) {
   const size_t n = static_cast<size_t>(table.size);

@@ -10,6 +10,9 @@ namespace unscatter {
 /// "C M Y K W" fractions in node order (r fastest, then g, then b).
 void write_cmykw_table(const CmykwTable& table, const std::filesystem::path& path,
                        const std::string& comment = {});
+/// The table as write_cmykw_table() stores it and read_cmykw_table() gives it back (five
+/// decimals): what a profile prints with, for checks made before the file is written.
+CmykwTable as_written(const CmykwTable& table);
 /// Reads a table written by write_cmykw_table; throws ProfileError naming the file and line.
 CmykwTable read_cmykw_table(const std::filesystem::path& path);
 
