@@ -4,11 +4,11 @@
 #include <cmath>
 #include <cstdio>
 #include <fstream>
-#include <sstream>
 #include <string>
 #include <string_view>
 
 #include "core/common/error.h"
+#include "formats/comment_lines.h"
 #include "formats/text_fields.h"
 
 namespace unscatter {
@@ -60,8 +60,7 @@ void write_cmykw_table(const CmykwTable& table, const std::filesystem::path& pat
                       " nodes, not size^3 for size " + std::to_string(table.size));
   std::ofstream out(path, std::ios::binary);
   if (!out) throw OutputError(path.string() + ": cannot open for writing");
-  std::istringstream comment_lines(comment);
-  for (std::string line; std::getline(comment_lines, line);) out << "# " << line << '\n';
+  write_comment_lines(out, comment);
   out << "# C M Y K W fractions per node; node (r, g, b) over gamma-encoded sRGB, r fastest\n";
   out << "size " << table.size << '\n';
   std::string line;
