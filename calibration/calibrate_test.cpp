@@ -164,8 +164,7 @@ TEST(Calibrate, ShippedJ750RecordsHowItWasMade) {
   EXPECT_EQ(calibration.at("halftone_coverage"), "j750.data/halftone_coverage.tsv");
   EXPECT_EQ(calibration.at("halftone_patches"), "j750.data/halftone_patches.tsv");
   EXPECT_LE(calibration.at("residual_de00").at("colorchecker_mean").get<double>(), 0.7);
-  // Issue #13 asks for max <= 2; white 9.5 is at 2.27 (BENCHMARKS.md says why).
-  EXPECT_LE(calibration.at("residual_de00").at("colorchecker_max").get<double>(), 2.5);
+  EXPECT_LE(calibration.at("residual_de00").at("colorchecker_max").get<double>(), 2.0);
   EXPECT_GT(calibration.at("patch_spp").get<int>(), 0);
   // Small enough to ship in the repository.
   EXPECT_LT(fs::file_size(shipped_dir() / "j750.data" / "cmykw_table.tsv"), 1500000u);

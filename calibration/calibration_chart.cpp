@@ -252,7 +252,7 @@ void halftone_calibration_chart(const CalibrationChart& chart, const PrinterProf
         }
         if (any_mixture) {
           diffuse_errors(g.nx, g.ny, b.desired.data(), b.region.data(), b.spans.data(),
-                         b.chosen.data());
+                         b.chosen.data(), slice_modulation(HalftoneOptions{}, k));
           for (size_t q = 0; q < pixels; ++q)
             if (b.region[q]) slice.labels[q] = mixing[b.chosen[q]];
         }

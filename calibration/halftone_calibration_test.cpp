@@ -22,13 +22,10 @@ ReflectanceCurve j750_curve(const PrinterProfile& profile) {
 // ColorChecker colour, a mixture and what it shows (the tonal model's material); halftoned and
 // walked by the whole-print engine in the calibration's block (14 x 14 x 5 mm, 3 mm of
 // sensors), the mixture must show that. Issue #13 asks for mean CIEDE2000 <= 0.7 and max <= 2
-// over the 24 (the linear model the j750 had before: 1.99 and 5.49 here, BENCHMARKS.md); the
-// mean holds (0.66), the max does not: white 9.5 (2.27) asks for 0.1 % yellow, which the
-// error diffusion places as a few columns, too few to show. The calibration's own block and
-// paths (at 64 paths: 0.68 and 2.26): this is BENCHMARKS.md's figure for the shipped table;
-// on a 10 mm block the light greys come out otherwise (neutral 8 at 7.7), because how many
-// columns of a trace ink error diffusion places depends on the region it fills
-// (BENCHMARKS.md).
+// over the 24 (the linear model the j750 had before: 1.99 and 5.49 here, BENCHMARKS.md; the
+// halftone model on plain error diffusion: 0.66 and 2.27, white 9.5, whose 0.1 % yellow never
+// started in a 14 mm slice). With threshold-modulated diffusion: 0.41 and 1.31 (dark skin), the
+// calibration's own block and paths; BENCHMARKS.md has the figures on a smaller block.
 TEST(HalftoneCalibration, ShippedTableKeepsItsPromiseOnTheColorChecker) {
   const PrinterProfile profile = j750();
   ASSERT_FALSE(profile.coverage.empty()) << "j750 should be calibrated --tonal-model halftone";
@@ -46,7 +43,7 @@ TEST(HalftoneCalibration, ShippedTableKeepsItsPromiseOnTheColorChecker) {
   const DeltaESummary s = summarize_delta_e(patches);
   std::printf("[ info ] mean %.3f, max %.3f (%s)\n", s.mean, s.max, s.worst.c_str());
   EXPECT_LE(s.mean, 0.7);
-  EXPECT_LE(s.max, 2.5) << s.worst;
+  EXPECT_LE(s.max, 2.0) << s.worst;
 }
 
 // A reduced fit: two knots per ink on a small block. Where an ink absorbs strongly, its

@@ -21,10 +21,32 @@ struct Dirty {
   }
 };
 
+// splitmix64's finalizer: 64 well-mixed bits of the key and the pixel.
+uint64_t mix_bits(uint64_t x) {
+  x += 0x9e3779b97f4a7c15ULL;
+  x = (x ^ (x >> 30)) * 0xbf58476d1ce4e5b9ULL;
+  x = (x ^ (x >> 27)) * 0x94d049bb133111ebULL;
+  return x ^ (x >> 31);
+}
+
+// The modulation noise of one pixel, a 12-bit field of one hash per material, centred so that
+// it stays strictly inside (-amplitude / 2, amplitude / 2).
+Cmykw modulation_noise(const ThresholdModulation& modulation, size_t pixel) {
+  const uint64_t bits = mix_bits(mix_bits(modulation.key) ^ uint64_t(pixel));
+  Cmykw noise;
+  for (int m = 0; m < kMixingMaterials; ++m) {
+    const float u = (float((bits >> (12 * m)) & 0xFFFu) + 0.5f) * (1.0f / 4096.0f);
+    noise[size_t(m)] = (u - 0.5f) * modulation.amplitude;
+  }
+  return noise;
+}
+
 }  // namespace
 
 void diffuse_errors(int width, int height, const Cmykw* desired, const uint8_t* region,
-                    const PixelSpan* spans, uint8_t* chosen) {
+                    const PixelSpan* spans, uint8_t* chosen,
+                    const ThresholdModulation& modulation) {
+  const bool modulated = modulation.amplitude > 0.0f;
   const size_t w = size_t(width);
   // Only the columns a row wrote are cleared before the row after next reuses its buffer, so
   // a slice costs its regions' pixels, not its width times height.
@@ -49,10 +71,17 @@ void diffuse_errors(int width, int height, const Cmykw* desired, const uint8_t* 
         const uint8_t own = region[p];
         if (own == 0) continue;
         Cmykw value;
-        int best = 0;
-        for (int m = 0; m < kMixingMaterials; ++m) {
+        for (int m = 0; m < kMixingMaterials; ++m)
           value[size_t(m)] = desired[p][size_t(m)] + error_row[size_t(x)][size_t(m)];
-          if (value[size_t(m)] > value[size_t(best)]) best = m;
+        int best = 0;
+        if (modulated) {
+          const Cmykw noise = modulation_noise(modulation, p);
+          for (int m = 1; m < kMixingMaterials; ++m)
+            if (value[size_t(m)] + noise[size_t(m)] > value[size_t(best)] + noise[size_t(best)])
+              best = m;
+        } else {
+          for (int m = 1; m < kMixingMaterials; ++m)
+            if (value[size_t(m)] > value[size_t(best)]) best = m;
         }
         chosen[p] = uint8_t(best);
         value[size_t(best)] -= 1.0f;
@@ -91,10 +120,12 @@ void diffuse_errors(int width, int height, const Cmykw* desired, const uint8_t* 
 }
 
 void diffuse_errors(int width, int height, const std::vector<Cmykw>& desired,
-                    const std::vector<uint8_t>& region, std::vector<uint8_t>& chosen) {
+                    const std::vector<uint8_t>& region, std::vector<uint8_t>& chosen,
+                    const ThresholdModulation& modulation) {
   chosen.assign(size_t(width) * size_t(height), 0);
   const std::vector<PixelSpan> whole_rows(size_t(height), PixelSpan{0, width});
-  diffuse_errors(width, height, desired.data(), region.data(), whole_rows.data(), chosen.data());
+  diffuse_errors(width, height, desired.data(), region.data(), whole_rows.data(), chosen.data(),
+                 modulation);
 }
 
 }  // namespace unscatter

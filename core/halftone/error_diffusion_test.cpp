@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <random>
 #include <string>
 
@@ -287,21 +288,25 @@ TEST(ErrorDiffusion, NoErrorCrossesBetweenRegions) {
   EXPECT_GT(region1_changed, 20u);
 }
 
+// Plain and modulated: the modulation's noise is in the choices only, never in the error
+// passed on, so the mean is kept as well.
 TEST(ErrorDiffusion, UniformSliceKeepsItsMeanMixture) {
   const int w = 300, h = 200;
   const std::vector<Cmykw> mixtures = {{0.2f, 0.1f, 0.05f, 0.0f, 0.65f},
                                        {0.0f, 0.0f, 0.0f, 0.03f, 0.97f},
                                        {0.5f, 0.5f, 0.0f, 0.0f, 0.0f},
                                        {0.11f, 0.23f, 0.37f, 0.07f, 0.22f}};
-  for (const Cmykw& mix : mixtures) {
-    std::vector<Cmykw> desired(size_t(w * h), mix);
-    std::vector<uint8_t> region(size_t(w * h), 1), chosen;
-    diffuse_errors(w, h, desired, region, chosen);
-    ASSERT_EQ(chosen.size(), desired.size());
-    const auto mean = mean_fractions(chosen, region, 1);
-    for (int m = 0; m < kMixingMaterials; ++m)
-      EXPECT_NEAR(mean[size_t(m)], mix[size_t(m)], 0.01) << "material " << m;
-  }
+  for (const ThresholdModulation modulation : {ThresholdModulation{}, ThresholdModulation{1, 11}})
+    for (const Cmykw& mix : mixtures) {
+      std::vector<Cmykw> desired(size_t(w * h), mix);
+      std::vector<uint8_t> region(size_t(w * h), 1), chosen;
+      diffuse_errors(w, h, desired, region, chosen, modulation);
+      ASSERT_EQ(chosen.size(), desired.size());
+      const auto mean = mean_fractions(chosen, region, 1);
+      for (int m = 0; m < kMixingMaterials; ++m)
+        EXPECT_NEAR(mean[size_t(m)], mix[size_t(m)], modulation.amplitude > 0 ? 0.002 : 0.01)
+            << "material " << m << ", modulation " << modulation.amplitude;
+    }
 }
 
 TEST(ErrorDiffusion, RegionsKeepTheirOwnMeanAndFixedPixelsStayOut) {
@@ -348,14 +353,8 @@ TEST(ErrorDiffusion, EveryPixelGetsExactlyOneMaterialAndResultIsDeterministic) {
   for (uint8_t m : a) EXPECT_LT(m, kMixingMaterials);
 }
 
-// The span form visits only each row's region pixels: on a slice whose region is a ring and a
-// core inside an empty frame (rows of different extents, some empty), with the tightest spans,
-// it chooses exactly what the whole-row form chooses.
-TEST(ErrorDiffusion, RowSpansChooseWhatWholeRowsChoose) {
-  const int w = 61, h = 44;
-  std::vector<Cmykw> desired;
-  std::vector<uint8_t> region;
-  ring_slice(w, h, {30.0, 20.0, 18.0, 11.0}, 23, desired, region);
+// Each row's span from its first to its last region pixel (empty for a row without any).
+std::vector<PixelSpan> tight_spans(int w, int h, const std::vector<uint8_t>& region) {
   std::vector<PixelSpan> spans(static_cast<size_t>(h));
   for (int y = 0; y < h; ++y)
     for (int x = 0; x < w; ++x) {
@@ -364,6 +363,18 @@ TEST(ErrorDiffusion, RowSpansChooseWhatWholeRowsChoose) {
       if (s.begin >= s.end) s.begin = x;
       s.end = x + 1;
     }
+  return spans;
+}
+
+// The span form visits only each row's region pixels: on a slice whose region is a ring and a
+// core inside an empty frame (rows of different extents, some empty), with the tightest spans,
+// it chooses exactly what the whole-row form chooses.
+TEST(ErrorDiffusion, RowSpansChooseWhatWholeRowsChoose) {
+  const int w = 61, h = 44;
+  std::vector<Cmykw> desired;
+  std::vector<uint8_t> region;
+  ring_slice(w, h, {30.0, 20.0, 18.0, 11.0}, 23, desired, region);
+  std::vector<PixelSpan> spans = tight_spans(w, h, region);
   ASSERT_EQ(spans[0].begin, spans[0].end) << "the test needs rows without region pixels";
   std::vector<uint8_t> whole;
   diffuse_errors(w, h, desired, region, whole);
@@ -376,6 +387,87 @@ TEST(ErrorDiffusion, RowSpansChooseWhatWholeRowsChoose) {
   std::vector<uint8_t> clipped(desired.size(), 0);
   diffuse_errors(w, h, desired.data(), region.data(), spans.data(), clipped.data());
   EXPECT_NE(first_difference(clipped, whole), -1);
+}
+
+// Threshold modulation (ThresholdModulation) on a slice of the calibration's patch block
+// (14 x 14 mm at 600 x 300 DPI): a tint's dots come at once and are spread over the slice.
+// Without it the 0.1 % tint has its every dot in the last rows, the defect it mends.
+TEST(ErrorDiffusion, ModulationStartsATintAtOnceAndSpreadsItOverTheSlice) {
+  const int w = 331, h = 165;
+  std::vector<uint8_t> region(size_t(w * h), 1);
+  auto yellow_per_quarter = [&](float f, float amplitude) {
+    const std::vector<Cmykw> desired(size_t(w * h), Cmykw{0, 0, f, 0, 1.0f - f});
+    std::vector<uint8_t> chosen;
+    diffuse_errors(w, h, desired, region, chosen, ThresholdModulation{amplitude, 3});
+    std::array<double, 4> quarter{};
+    for (size_t p = 0; p < chosen.size(); ++p)
+      if (chosen[p] == 2) quarter[p / size_t(w) * 4 / size_t(h)] += 1.0;
+    return quarter;
+  };
+  const auto plain = yellow_per_quarter(0.001f, 0.0f);
+  EXPECT_EQ(plain[0] + plain[1] + plain[2], 0.0) << "the defect the modulation mends is gone?";
+  for (float f : {0.001f, 0.003f, 0.01f, 0.03f}) {
+    const auto q = yellow_per_quarter(f, 1.0f);
+    const double expected = double(f) * w * h;
+    std::printf("[ info ] f %.3f: %.0f %.0f %.0f %.0f dots per quarter, %.1f expected in all\n",
+                double(f), q[0], q[1], q[2], q[3], expected);
+    // The count: a modulated tint runs with more error in hand than a plain one (a dot waits
+    // for its noise), and what the last rows hold never prints: about a dot per dot spacing
+    // (1 / sqrt(f) pixels) along the slice, measured 5.6 of 54.6 dots at 0.1 %, 27 of 1638 at
+    // 3 %. Never over by more than a few dots.
+    const double count = q[0] + q[1] + q[2] + q[3];
+    EXPECT_GE(count, expected - w * std::sqrt(double(f))) << "f " << f;
+    EXPECT_LE(count, expected + 6.0) << "f " << f;
+    // Every quarter of the slice has its share: within 60 % at 14 dots a quarter (Poisson
+    // alone would allow about +-50 % at 3 sigma), within 20 % at 400.
+    for (int i = 0; i < 4; ++i)
+      EXPECT_NEAR(q[size_t(i)], expected / 4, 3.0 + (f < 0.005f ? 0.6 : 0.2) * expected / 4)
+          << "f " << f << " quarter " << i;
+  }
+}
+
+TEST(ErrorDiffusion, ModulationKeepsPureMixturesPure) {
+  const int w = 300, h = 200;
+  // A pure material stays pure at the largest amplitude: no noise below 1 outweighs it.
+  for (int pure = 0; pure < kMixingMaterials; ++pure) {
+    Cmykw one{};
+    one[size_t(pure)] = 1.0f;
+    std::vector<Cmykw> desired(size_t(w * h), one);
+    std::vector<uint8_t> region(size_t(w * h), 1), chosen;
+    diffuse_errors(w, h, desired, region, chosen, ThresholdModulation{1.0f, 5});
+    ASSERT_EQ(chosen.size(), desired.size());
+    EXPECT_EQ(size_t(std::count(chosen.begin(), chosen.end(), uint8_t(pure))), chosen.size());
+  }
+}
+
+// The noise is a function of the key and the pixel: the same key gives the same choices, the
+// span form the whole-row form's, and another key (the next slice) another pattern.
+TEST(ErrorDiffusion, ModulationNoiseDependsOnKeyAndPixelOnly) {
+  const int w = 61, h = 44;
+  std::vector<Cmykw> desired;
+  std::vector<uint8_t> region;
+  ring_slice(w, h, {30.0, 20.0, 18.0, 11.0}, 23, desired, region);
+  std::vector<PixelSpan> spans = tight_spans(w, h, region);
+  const ThresholdModulation slice7{1.0f, 7}, slice8{1.0f, 8};
+  std::vector<uint8_t> whole, again, plain;
+  diffuse_errors(w, h, desired, region, whole, slice7);
+  diffuse_errors(w, h, desired, region, again, slice7);
+  diffuse_errors(w, h, desired, region, plain);
+  EXPECT_EQ(first_difference(again, whole), -1);
+  std::vector<uint8_t> by_span(desired.size(), 0);
+  diffuse_errors(w, h, desired.data(), region.data(), spans.data(), by_span.data(), slice7);
+  EXPECT_EQ(first_difference(by_span, whole), -1) << "first pixel where the span form differs";
+  std::vector<uint8_t> next;
+  diffuse_errors(w, h, desired, region, next, slice8);
+  size_t differ_next = 0, differ_plain = 0, pixels = 0;
+  for (size_t p = 0; p < region.size(); ++p) {
+    if (region[p] == 0) continue;
+    ++pixels;
+    differ_next += next[p] != whole[p];
+    differ_plain += plain[p] != whole[p];
+  }
+  EXPECT_GT(differ_next, pixels / 10);
+  EXPECT_GT(differ_plain, pixels / 10);
 }
 
 }  // namespace

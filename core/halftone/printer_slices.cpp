@@ -200,6 +200,14 @@ void prepare_planes(const SolutionGrid& grid, const openvdb::Vec3SGrid& solution
   scratch.any_inside = any_inside;
 }
 
+}  // namespace
+
+ThresholdModulation slice_modulation(const HalftoneOptions& options, int k) {
+  return ThresholdModulation{options.threshold_modulation, uint64_t(k)};
+}
+
+namespace {
+
 // Slice k with every voxel empty.
 MaterialSlice empty_slice(const PrinterGrid& printer, int k) {
   MaterialSlice slice;
@@ -258,7 +266,7 @@ MaterialSlice reference_halftone_slice(const SolutionGrid& grid,
   }
   if (!any_material) return slice;
   std::vector<uint8_t> chosen;
-  diffuse_errors(printer.nx, printer.ny, desired, region, chosen);
+  diffuse_errors(printer.nx, printer.ny, desired, region, chosen, slice_modulation(options, k));
   for (size_t p = 0; p < pixels; ++p)
     if (region[p]) slice.labels[p] = uint8_t(mixing[chosen[p]]);
   return slice;
@@ -366,7 +374,7 @@ MaterialSlice cached_halftone_slice(const SolutionGrid& grid,
   }
   if (!any_shell) return slice;
   diffuse_errors(printer.nx, printer.ny, buffers.desired.data(), buffers.region.data(),
-                 buffers.spans.data(), buffers.chosen.data());
+                 buffers.spans.data(), buffers.chosen.data(), slice_modulation(options, k));
   for (int row = 0; row < printer.ny; ++row) {
     const PixelSpan span = buffers.spans[size_t(row)];
     const size_t start = size_t(row) * size_t(printer.nx);

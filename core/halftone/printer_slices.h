@@ -48,7 +48,13 @@ struct HalftoneOptions {
   /// Sample both grids at every printer voxel and diffuse over whole slices, as before the
   /// plane caches (the same labels, slower): the baseline of the export benchmark.
   bool reference_sampling = false;
+  /// Amplitude of the error diffusion's threshold modulation (ThresholdModulation), keyed by the
+  /// slice index: tints start at once and slices of one mixture differ. 0: plain diffusion.
+  float threshold_modulation = 1.0f;
 };
+
+/// The threshold modulation of slice k (0 = bottom) of an object's printer grid.
+ThresholdModulation slice_modulation(const HalftoneOptions& options, int k);
 
 /// Material voxels of a stack, counted per slice as slices arrive (concurrently, for distinct
 /// slices) and summed in slice order: the totals never depend on scheduling.

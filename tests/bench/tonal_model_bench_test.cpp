@@ -7,6 +7,8 @@
 // model, check out its files into a folder beside polyjet-base.json and point at it.
 // UNSCATTER_BENCH_REBUILD=1 first rebuilds the table (33^3, the profile's mixture levels) on the
 // profile's coverage, e.g. after editing its halftone_coverage.tsv by hand.
+// UNSCATTER_BENCH_BLOCK="W T S" checks on another block: side W, thickness T, sensor square S
+// [mm] (default "14 5 3", the calibration's).
 #include <gtest/gtest.h>
 
 #include <cstdio>
@@ -29,6 +31,12 @@ TEST(TonalModelBench, DISABLED_ColorCheckerAsPrinted) {
   if (std::getenv("UNSCATTER_BENCH_REBUILD"))
     profile.cmykw = build_cmykw_table(profile, curve, profile.mixture_levels, 33);
   PatchPredictionOptions block;
+  if (const char* size = std::getenv("UNSCATTER_BENCH_BLOCK")) {
+    ASSERT_EQ(std::sscanf(size, "%lf %lf %lf", &block.width_mm, &block.thickness_mm,
+                          &block.sensor_mm),
+              3)
+        << "UNSCATTER_BENCH_BLOCK: \"width thickness sensor\" in mm";
+  }
   if (const char* spp = std::getenv("UNSCATTER_BENCH_SPP"))
     block.spp = std::strtoull(spp, nullptr, 10);
   else
