@@ -33,7 +33,7 @@ add_executable(unscatter main.cpp command_common.cpp print_command.cpp predict_c
                          profiles_command.cpp calibrate_command.cpp slab_command.cpp
                          demo_model_command.cpp chart_command.cpp evaluate_command.cpp
                          cli_progress.cpp driver_loader.cpp demo_model.cpp prediction_report.cpp
-                         tray_file.cpp calibration_chart_command.cpp)
+                         tray_file.cpp calibration_chart_command.cpp scale_out.cpp)
 unscatter_target(unscatter)
 target_link_libraries(unscatter PRIVATE unscatter_host unscatter_abi unscatter_driver
                                         unscatter_calibration unscatter_formats unscatter_core
@@ -42,3 +42,21 @@ target_compile_definitions(unscatter PRIVATE UNSCATTER_VERSION="${PROJECT_VERSIO
   UNSCATTER_SYSTEM_DRIVER_DIR="/usr/lib/unscatter/drivers")
 set_target_properties(unscatter PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 add_dependencies(unscatter unscatter_j750_driver)
+
+# Scale-out (DESIGN section 1): the MPI plug-in, built where OpenMPI is installed. The host
+# dlopens it only when mpirun started it, so `unscatter` itself never links MPI.
+find_package(MPI COMPONENTS C QUIET)
+option(UNSCATTER_MPI "Build the MPI plug-in (mpirun -n K unscatter predict|print)" ${MPI_C_FOUND})
+if(UNSCATTER_MPI)
+  find_package(MPI REQUIRED COMPONENTS C)
+  add_library(unscatter_mpi MODULE mpi_plugin.cpp)
+  unscatter_target(unscatter_mpi)
+  target_link_libraries(unscatter_mpi PRIVATE MPI::MPI_C unscatter_abi)
+  target_compile_definitions(unscatter_mpi PRIVATE OMPI_SKIP_MPICXX)
+  set_target_properties(unscatter_mpi PROPERTIES
+    OUTPUT_NAME unscatter-mpi
+    PREFIX lib
+    CXX_VISIBILITY_PRESET hidden
+    LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib/unscatter)
+  add_dependencies(unscatter unscatter_mpi)
+endif()

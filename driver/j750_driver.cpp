@@ -18,6 +18,7 @@
 #include "core/common/thread_limit.h"
 #include "driver/job_settings.h"
 #include "driver/print_job.h"
+#include "driver/process_group_ranks.h"
 #include "driver/tray_job.h"
 #include "formats/output_format.h"
 #include "formats/profile_json.h"
@@ -453,6 +454,24 @@ unscatter_status tray_manifest(const unscatter_tray* tray, char** json, char** e
 void tray_free(unscatter_tray* tray) {
   delete tray;
 }
+
+// The group lent by the host; the predictions of this library's core use it.
+std::unique_ptr<ProcessGroupRanks> process_group;
+
+unscatter_status set_process_group(const unscatter_process_group* group, char** error) {
+  return guarded(error, [&] {
+    if (!group) {
+      set_sample_ranks(nullptr);
+      process_group.reset();
+      return;
+    }
+    const std::string problem = process_group_problem(*group);
+    if (!problem.empty()) throw Error("set_process_group: " + problem);
+    auto ranks = std::make_unique<ProcessGroupRanks>(*group);
+    set_sample_ranks(ranks.get());
+    process_group = std::move(ranks);
+  });
+}
 void free_string(char* text) {
   std::free(text);
 }
@@ -483,6 +502,7 @@ const unscatter_driver_v1 kTable = {
     tray_export,
     tray_manifest,
     tray_free,
+    set_process_group,
 };
 
 }  // namespace

@@ -15,9 +15,17 @@
 #include "driver/predict_command.h"
 #include "driver/print_command.h"
 #include "driver/profiles_command.h"
+#include "driver/scale_out.h"
 #include "driver/slab_command.h"
 
-int main(int argc, char** argv) {
+namespace {
+
+// " (rank 3)" for errors of the ranks other than 0, whose output is otherwise silenced.
+std::string rank_label(const unscatter::ScaleOut& scale_out) {
+  return scale_out.rank() == 0 ? "" : " (rank " + std::to_string(scale_out.rank()) + ")";
+}
+
+int run_command(int argc, char** argv, const unscatter::ScaleOut& scale_out) {
   using namespace unscatter;
   CLI::App app{"unscatter: scattering-compensating print driver for full-colour PolyJet printers"};
   app.set_version_flag("--version", std::string("unscatter ") + UNSCATTER_VERSION);
@@ -55,6 +63,10 @@ int main(int argc, char** argv) {
     return app.exit(e);
   }
   try {
+    // Only predictions are shared between ranks; commands without them run as one process.
+    if (scale_out.size() > 1 && !print->parsed() && !predict->parsed())
+      throw Error("under mpirun only `predict` and `print` share their work; run `unscatter " +
+                  std::string(app.get_subcommands().front()->get_name()) + "` as one process");
     if (print->parsed()) return run_print(print_args, join_command_line(argc, argv));
     if (drivers->parsed()) return run_drivers(drivers_args);
     if (formats->parsed()) return run_formats(formats_args);
@@ -68,11 +80,29 @@ int main(int argc, char** argv) {
     if (calibration_chart->parsed()) return run_calibration_chart(calibration_chart_args);
     if (evaluate->parsed()) return run_evaluate(evaluate_args);
   } catch (const Error& e) {
-    std::fprintf(stderr, "unscatter: error: %s\n", e.what());
+    std::fprintf(scale_out.error_stream(), "unscatter%s: error: %s\n",
+                 rank_label(scale_out).c_str(), e.what());
     return 1;
   } catch (const std::exception& e) {
-    std::fprintf(stderr, "unscatter: internal error: %s\n", e.what());
+    std::fprintf(scale_out.error_stream(), "unscatter%s: internal error: %s\n",
+                 rank_label(scale_out).c_str(), e.what());
     return 2;
   }
   return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  using namespace unscatter;
+  ScaleOut scale_out;
+  try {
+    scale_out.join(&argc, &argv);
+  } catch (const Error& e) {
+    std::fprintf(stderr, "unscatter: error: %s\n", e.what());
+    return 1;
+  }
+  const int status = run_command(argc, argv, scale_out);
+  scale_out.leave(status);
+  return status;
 }

@@ -16,6 +16,7 @@
 #include "core/job/job.h"
 #include "core/predict/boundary.h"
 #include "core/predict/material_grid.h"
+#include "core/predict/sample_ranks.h"
 #include "driver/cli_progress.h"
 #include "driver/command_common.h"
 #include "driver/job_settings.h"
@@ -274,6 +275,8 @@ int run_predict(const PredictArgs& args) {
       prepare_predictable_job(args.job, console.interrupter, console.diagnostics);
   const SurfacePrediction prediction = predict_surface_samples(
       p.job.grid, *p.medium, *p.boundary, p.profile, args.predict, console.interrupter);
+  // With scale-out every rank holds the whole prediction; rank 0 writes it.
+  if (!is_output_rank()) return 0;
   const nlohmann::json job = {
       {"model", p.model.generic_string()},
       {"profile", p.profile.id},

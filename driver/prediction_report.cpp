@@ -106,7 +106,9 @@ PredictionSummary write_prediction_report(const fs::path& dir, const SolutionGri
           {"big_steps", k.shell_steps},
           {"collisions_in_big_steps", k.shell_collisions},
           {"boundary_hits", k.boundary_hits},
-          {"truncated", k.truncated}}}};
+          {"truncated", k.truncated}}},
+        // Seconds each process spent walking its share (one entry without scale-out).
+        {"rank_busy_seconds", prediction.rank_busy_seconds}};
     {
       std::ofstream out(partial / "report.json", std::ios::binary);
       out << job.dump(2) << "\n";

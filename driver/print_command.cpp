@@ -11,6 +11,7 @@
 
 #include "core/common/error.h"
 #include "driver/cli_progress.h"
+#include "driver/scale_out.h"
 #include "driver/tray_file.h"
 
 namespace unscatter {
@@ -269,6 +270,23 @@ void print_summary(const unscatter_driver_v1& driver, char* manifest_text, const
 
 // Several parts on one tray: each part's job is created and run in turn (its progress named
 // after it), then the tray places them and writes one job folder.
+// Under mpirun, lends the driver this process's group so that the jobs' predictions are
+// shared; a driver older than revision 3 cannot, and running it on every rank would only
+// repeat the work.
+void lend_process_group(const unscatter_driver_v1& driver) {
+  const unscatter_process_group* group = joined_process_group();
+  if (!group || group->size <= 1) return;
+  if (!UNSCATTER_DRIVER_HAS(&driver, set_process_group))
+    throw Error(std::string("driver ") + driver.name() +
+                " predates scale-out (ABI revision 3): run it without mpirun");
+  char* error = nullptr;
+  if (driver.set_process_group(group, &error) != UNSCATTER_OK) {
+    const std::string message = error ? error : "set_process_group failed";
+    driver.free_string(error);
+    throw Error(message);
+  }
+}
+
 int run_tray(const unscatter_driver_v1& driver, const PrintArgs& args,
              const std::string& command_line, CliProgress& progress) {
   if (!UNSCATTER_DRIVER_HAS(&driver, tray_free))
@@ -330,6 +348,8 @@ int run_tray(const unscatter_driver_v1& driver, const PrintArgs& args,
     if (status != UNSCATTER_OK) return report_failure(status, driver, error, progress);
   }
   relay.prefix = "tray: ";
+  // The jobs' predictions were shared; the tray's slices are rank 0's to write.
+  if (!is_output_rank()) return 0;
 
   unscatter_tray_settings tray_settings{};
   tray_settings.struct_size = sizeof tray_settings;
@@ -361,6 +381,7 @@ int run_tray(const unscatter_driver_v1& driver, const PrintArgs& args,
 
 int run_print(const PrintArgs& args, const std::string& command_line) {
   const unscatter_driver_v1& driver = pick_driver(args.host);
+  lend_process_group(driver);
   CliProgress progress(args.quiet);
   cancel_on_sigint();
   if (args.models.empty() && args.job_file.empty())
@@ -380,6 +401,11 @@ int run_print(const PrintArgs& args, const std::string& command_line) {
       driver.job_create_from_file(&settings, args.models.front().c_str(), &job, &error);
   if (status != UNSCATTER_OK) return report_failure(status, driver, error, progress);
   status = driver.job_run(job, relay_progress, &relay, cancel_flag(), &error);
+  // Export predicts nothing: with scale-out the other ranks are done once the job has run.
+  if (status == UNSCATTER_OK && !is_output_rank()) {
+    driver.job_free(job);
+    return 0;
+  }
   if (status == UNSCATTER_OK)
     status = driver.job_export(job, args.format.c_str(), args.out.c_str(), args.force ? 1 : 0,
                                relay_progress, &relay, cancel_flag(), &error);

@@ -2,6 +2,9 @@
 # the ABI header, pkg-config and CMake config files, profiles, and a man page from --help.
 install(TARGETS unscatter RUNTIME DESTINATION bin)
 install(TARGETS unscatter_j750_driver LIBRARY DESTINATION lib/unscatter/drivers)
+if(TARGET unscatter_mpi)
+  install(TARGETS unscatter_mpi LIBRARY DESTINATION lib/unscatter)  # loaded under mpirun only
+endif()
 install(FILES ${PROJECT_SOURCE_DIR}/driver/include/unscatter/driver_abi.h DESTINATION include/unscatter)
 install(DIRECTORY ${PROJECT_SOURCE_DIR}/driver/profiles/ DESTINATION share/unscatter/profiles)
 

@@ -19,6 +19,7 @@ PACKAGES=(
   help2man dpkg-dev                       # man page from --help; .deb packages
   chromium                                # headless browser: the report page test opens report.html
   clang libclang-rt-14-dev                # the fuzz targets (libFuzzer, sanitizers): tests/fuzz
+  libopenmpi-dev openmpi-bin              # scale-out: the optional MPI plug-in, mpirun in tests
 )
 
 missing=()

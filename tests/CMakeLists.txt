@@ -62,3 +62,9 @@ set_tests_properties(Package.InstallsAndRuns PROPERTIES TIMEOUT 600 RUN_SERIAL T
 
 # The 3MF reader's test writes its packages with lib3mf.
 target_link_libraries(mesh_3mf_test PRIVATE PkgConfig::LIB3MF)
+
+# Scale-out: the MPI tests run `mpirun -n 2 unscatter ...` where the plug-in was built.
+if(TARGET unscatter_mpi)
+  target_compile_definitions(unscatter_test_support PUBLIC
+    UNSCATTER_MPI_PLUGIN="$<TARGET_FILE:unscatter_mpi>")
+endif()

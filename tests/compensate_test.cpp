@@ -20,18 +20,9 @@ namespace {
 
 namespace fs = std::filesystem;
 using testing::read_file;
+using testing::slice_bytes;
 using testing::run_unscatter;
 using testing::TempDir;
-
-// Every slice of a job folder, concatenated.
-std::string slice_bytes(const fs::path& job) {
-  std::vector<fs::path> files;
-  for (const auto& e : fs::directory_iterator(job / "slices")) files.push_back(e.path());
-  std::sort(files.begin(), files.end());
-  std::string all;
-  for (const auto& f : files) all += read_file(f);
-  return all;
-}
 
 nlohmann::json read_json(const fs::path& path) {
   return nlohmann::json::parse(read_file(path));

@@ -35,5 +35,12 @@ test -f "$root/job/job.json"
 test "$(ls "$root/job/slices" | wc -l)" -ge 30
 mkdir "$root/c_out"
 "$root/c_host" "$usr/lib/unscatter/drivers/libunscatter-j750.so" j750 "$root/model/demo.obj" "$root/c_out"
+# Scale-out: the binary links no MPI; the installed plug-in beside it serves mpirun.
+if grep -q " ./usr/lib/unscatter/libunscatter-mpi.so\$" "$root/contents"; then
+  if ldd "$usr/bin/unscatter" | grep -q libmpi; then echo "unscatter links MPI"; exit 1; fi
+  mpirun --allow-run-as-root --oversubscribe -n 2 "$usr/bin/unscatter" predict \
+      "$root/model/demo.obj" --up z --size-mm 4 --spp 2 --threads 1 --quiet --out "$root/mpi"
+  grep -q '"rank_busy_seconds"' "$root/mpi/report.json"
+fi
 man -l "$usr/share/man/man1/unscatter.1" > /dev/null 2>&1 || true
 echo "package test: $(basename "$deb") installs and runs"

@@ -63,6 +63,12 @@ std::vector<std::filesystem::path> slice_files(const std::filesystem::path& job)
   return files;
 }
 
+std::string slice_bytes(const std::filesystem::path& job) {
+  std::string all;
+  for (const auto& f : slice_files(job)) all += read_file(f);
+  return all;
+}
+
 std::string direct_print_slices(const std::filesystem::path& model,
                                 const std::filesystem::path& out, const std::string& options) {
   std::string log;

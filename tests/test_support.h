@@ -36,6 +36,9 @@ int run_unscatter(const std::string& args, std::string* output = nullptr,
 
 /// The slice PNGs of a Voxel Print job folder, bottom first.
 std::vector<std::filesystem::path> slice_files(const std::filesystem::path& job);
+/// Every file of a job folder's `slices/`, in name order, concatenated: two jobs printed the
+/// same when these are equal.
+std::string slice_bytes(const std::filesystem::path& job);
 
 /// Prints `model` in direct mode into `out` (`print MODEL --out OUT --mode direct --quiet
 /// OPTIONS`); expects success and more than 10 slices and returns their bytes in slice order.

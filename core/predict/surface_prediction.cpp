@@ -3,6 +3,8 @@
 #include <array>
 #include <chrono>
 #include <cmath>
+#include <cstring>
+#include <type_traits>
 
 #include "core/common/error.h"
 #include "core/common/parallel_waves.h"
@@ -61,11 +63,34 @@ SurfacePrediction predict_surface_samples(const SolutionGrid& grid, const Materi
     }
   };
 
+  SampleRanks& ranks = sample_ranks();
+  std::vector<size_t> own_blocks;
+  for (size_t b = 0; b < blocks; ++b)
+    if (rank_walks_block(b, ranks.rank(), ranks.size())) own_blocks.push_back(b);
   interrupter.start("predict");
-  parallel_for_in_waves(blocks, 64, interrupter, "cancelled while predicting",
-                        [&](std::uint64_t b) { run_block(size_t(b)); });
+  const auto walking = std::chrono::steady_clock::now();
+  parallel_for_in_waves(own_blocks.size(), 64, interrupter, "cancelled while predicting",
+                        [&](std::uint64_t i) { run_block(own_blocks[size_t(i)]); });
+  const double busy =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - walking).count();
   interrupter.end();
   for (const TransportCounters& c : block_counters) result.counters += c;
+  if (ranks.size() > 1) {
+    static_assert(sizeof(glm::dvec3) == 3 * sizeof(double), "dvec3 must be three doubles");
+    if (n > 0) {
+      ranks.sum_all(&result.mean[0].x, 3 * n);
+      ranks.sum_all(&result.stderr_of_mean[0].x, 3 * n);
+    }
+    // The counters are a plain struct of 64-bit counts: summed as such.
+    static_assert(sizeof(TransportCounters) % sizeof(std::uint64_t) == 0 &&
+                      std::is_trivially_copyable<TransportCounters>::value,
+                  "TransportCounters must hold 64-bit counts only");
+    std::array<std::uint64_t, sizeof(TransportCounters) / sizeof(std::uint64_t)> counts;
+    std::memcpy(counts.data(), &result.counters, sizeof(TransportCounters));
+    ranks.sum_all(counts.data(), counts.size());
+    std::memcpy(static_cast<void*>(&result.counters), counts.data(), sizeof(TransportCounters));
+  }
+  result.rank_busy_seconds = ranks.gather_all(busy);
   result.seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
   return result;

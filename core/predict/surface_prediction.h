@@ -9,6 +9,7 @@
 #include "core/common/interrupter.h"
 #include "core/predict/boundary.h"
 #include "core/predict/material_grid.h"
+#include "core/predict/sample_ranks.h"
 #include "core/predict/transport.h"
 #include "core/profile/printer_profile.h"
 #include "core/voxelize/solution_grid.h"
@@ -31,13 +32,18 @@ struct SurfacePrediction {
   std::vector<glm::dvec3> stderr_of_mean;
   TransportCounters counters;
   double seconds = 0.0;
+  /// Seconds each rank spent walking its share (sample_ranks.h), in rank order: one entry
+  /// without scale-out.
+  std::vector<double> rank_busy_seconds;
 };
 
 /// Predicts every surface sample of `grid`: a path starts on the boundary above the sample
 /// (Boundary::sensor_start), enters along minus the sample's normal with the Fresnel
 /// transmittance at normal incidence, and brings its weight when it leaves by any face. Path p
 /// of channel c of sample s draws from PathRng(seed, s, p, c), so the bytes of the result depend
-/// only on the inputs, never on the thread count. Throws CancelledError on interruption.
+/// only on the inputs, never on the thread count. Shared out over sample_ranks(): each rank walks
+/// its blocks of samples and every rank returns the whole result, the same bytes as one process.
+/// Throws CancelledError on interruption.
 SurfacePrediction predict_surface_samples(const SolutionGrid& grid, const MaterialGrid& medium,
                                           const Boundary& boundary, const PrinterProfile& profile,
                                           const SurfacePredictionOptions& options,

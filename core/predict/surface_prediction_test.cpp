@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 #include <tbb/global_control.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
@@ -222,6 +223,69 @@ TEST_F(SpherePrediction, SameBytesWithOneAndTwoThreads) {
   EXPECT_EQ(std::memcmp(one.stderr_of_mean.data(), two.stderr_of_mean.data(),
                         one.mean.size() * sizeof(glm::dvec3)),
             0);
+}
+
+// Scale-out (sample_ranks.h): a rank of three that does not talk to the others (its sums
+// keep its own share) walks only its blocks. The three shares cover every sample exactly once,
+// and their sum, in any order, is the one process's prediction to the byte.
+class LoneRank final : public SampleRanks {
+ public:
+  LoneRank(int rank, int size) : rank_(rank), size_(size) {}
+  int rank() const override { return rank_; }
+  int size() const override { return size_; }
+  void sum_all(double*, std::size_t) override {}
+  void sum_all(std::uint64_t*, std::size_t) override {}
+  std::vector<double> gather_all(double value) override {
+    std::vector<double> all(std::size_t(size_), 0.0);
+    all[std::size_t(rank_)] = value;
+    return all;
+  }
+
+ private:
+  int rank_, size_;
+};
+
+TEST_F(SpherePrediction, SharesOfThreeRanksSumToTheOneProcessBytes) {
+  const SurfacePrediction whole = predict(job, profile, 4, 7);
+  std::vector<SurfacePrediction> shares;
+  for (int r = 0; r < 3; ++r) {
+    LoneRank rank(r, 3);
+    set_sample_ranks(&rank);
+    shares.push_back(predict(job, profile, 4, 7));
+    set_sample_ranks(nullptr);
+    EXPECT_EQ(shares.back().rank_busy_seconds.size(), 3u);
+  }
+  ASSERT_EQ(sample_ranks().size(), 1) << "set_sample_ranks(nullptr) restores one process";
+  const size_t n = whole.mean.size();
+  ASSERT_GT(n, 1000u);
+  std::vector<int> walked(n, 0);
+  std::vector<glm::dvec3> mean(n, glm::dvec3(0.0)), stderr_of_mean(n, glm::dvec3(0.0));
+  TransportCounters counters;
+  for (int r = 2; r >= 0; --r) {
+    const SurfacePrediction& share = shares[size_t(r)];
+    ASSERT_EQ(share.mean.size(), n);
+    std::uint64_t share_samples = 0;
+    for (size_t s = 0; s < n; ++s) {
+      if (share.mean[s] == glm::dvec3(0.0)) continue;
+      ++walked[s];
+      ++share_samples;
+      mean[s] += share.mean[s];
+      stderr_of_mean[s] += share.stderr_of_mean[s];
+    }
+    counters += share.counters;
+    // Dealt blocks of 16: each rank a third of the samples, give or take a block.
+    EXPECT_NEAR(double(share_samples), double(n) / 3.0, 16.0) << "rank " << r;
+  }
+  // A sample whose paths all died reads 0 in the whole too; every other was walked once.
+  size_t lit = 0;
+  for (size_t s = 0; s < n; ++s) lit += whole.mean[s] != glm::dvec3(0.0);
+  EXPECT_EQ(size_t(std::count(walked.begin(), walked.end(), 1)), lit)
+      << "every sample walked by exactly one rank";
+  EXPECT_EQ(std::memcmp(mean.data(), whole.mean.data(), n * sizeof(glm::dvec3)), 0);
+  EXPECT_EQ(std::memcmp(stderr_of_mean.data(), whole.stderr_of_mean.data(), n * sizeof(glm::dvec3)),
+            0);
+  EXPECT_EQ(counters.paths, whole.counters.paths);
+  EXPECT_EQ(counters.collisions(), whole.counters.collisions());
 }
 
 // 4x the paths must halve the error. Measured as the spread between two independent runs

@@ -237,6 +237,21 @@ int main(int argc, char** argv) {
             "report of the in-memory job");
       d->free_string(text);
       text = NULL;
+      /* Scale-out (revision 3): a group that cannot be is refused, and none is one process. */
+      CHECK(UNSCATTER_DRIVER_HAS(d, set_process_group), "the driver shares predictions (rev. 3)");
+      if (UNSCATTER_DRIVER_HAS(d, set_process_group)) {
+        unscatter_process_group group;
+        memset(&group, 0, sizeof group);
+        group.struct_size = sizeof group;
+        group.rank = 2;
+        group.size = 2;
+        CHECK(d->set_process_group(&group, &error) == UNSCATTER_ERROR_ARGUMENT && error &&
+                  strstr(error, "rank 2 of 2"),
+              "a process group whose rank is outside it is refused, naming it");
+        d->free_string(error);
+        error = NULL;
+        CHECK(d->set_process_group(NULL, &error) == UNSCATTER_OK, "back to one process");
+      }
       /* The tray: two copies of the file job beside the in-memory cube. */
       CHECK(UNSCATTER_DRIVER_HAS(d, tray_free), "the driver has trays (revision 2)");
       if (UNSCATTER_DRIVER_HAS(d, tray_free)) {

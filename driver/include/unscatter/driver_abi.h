@@ -26,8 +26,9 @@ extern "C" {
  * finds what a driver has from the table's struct_size (UNSCATTER_DRIVER_HAS below).
  *   revision 1: jobs of one model;
  *   revision 2: trays (several jobs printed together), tray_* functions; rotation_deg,
- *               noise_threshold. */
-#define UNSCATTER_DRIVER_ABI_REVISION 2u
+ *               noise_threshold;
+ *   revision 3: scale-out over processes, set_process_group. */
+#define UNSCATTER_DRIVER_ABI_REVISION 3u
 
 /* The name of the exported entry point, for dlsym(). */
 #define UNSCATTER_DRIVER_ENTRY_SYMBOL "unscatter_driver_entry"
@@ -157,6 +158,25 @@ typedef struct unscatter_tray_settings {
   void* message_user;
 } unscatter_tray_settings;
 
+/* Processes that share the predictions of a job (revision 3; DESIGN section 1, "Scale-out"),
+ * e.g. the ranks of an MPI job. Every process creates and runs the same job with the same
+ * settings; the driver walks this process's share of each prediction's surface samples and
+ * combines the shares through the callbacks, so every process holds the whole result, the bytes
+ * one process would have. Only rank 0 writes checkpoints; a host exports on rank 0 only (export
+ * predicts nothing). The callbacks are called from the thread that called job_run and return 0
+ * on success. */
+typedef struct unscatter_process_group {
+  uint32_t struct_size; /* sizeof(unscatter_process_group) */
+  int32_t rank;         /* this process, 0 .. size - 1 */
+  int32_t size;
+  void* context;
+  /* Element-wise sum over the processes, in place, on every process. */
+  int (*sum_doubles)(void* context, double* values, size_t count);
+  int (*sum_uint64)(void* context, uint64_t* values, size_t count);
+  /* Every process's `value`, in rank order, into out[0 .. size - 1], on every process. */
+  int (*gather_doubles)(void* context, double value, double* out);
+} unscatter_process_group;
+
 /* The table a driver returns. Functions returning char* give strings the host frees with
  * free_string(); error/message out-parameters may be NULL when the host does not want them. */
 typedef struct unscatter_driver_v1 {
@@ -222,6 +242,11 @@ typedef struct unscatter_driver_v1 {
                                   const volatile int* cancel, char** error);
   unscatter_status (*tray_manifest)(const unscatter_tray* tray, char** json, char** error);
   void (*tray_free)(unscatter_tray* tray);
+
+  /* ---- revision 3: scale-out ----
+   * Shares the predictions of the jobs run after it with `group` (copied; NULL: one process
+   * again). UNSCATTER_ERROR_ARGUMENT for a group with a bad rank or size or no callbacks. */
+  unscatter_status (*set_process_group)(const unscatter_process_group* group, char** error);
 } unscatter_driver_v1;
 
 /* Non-zero when the driver's table has `member` (a function added in a later revision). */
