@@ -20,8 +20,8 @@ namespace {
 
 namespace fs = std::filesystem;
 using testing::read_file;
-using testing::slice_bytes;
 using testing::run_unscatter;
+using testing::slice_bytes;
 using testing::TempDir;
 
 nlohmann::json read_json(const fs::path& path) {

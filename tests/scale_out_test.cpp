@@ -16,8 +16,8 @@ namespace {
 
 namespace fs = std::filesystem;
 using testing::read_file;
-using testing::slice_bytes;
 using testing::run_unscatter;
+using testing::slice_bytes;
 using testing::TempDir;
 
 const std::string kMpirun = "mpirun --allow-run-as-root --oversubscribe -n 2";

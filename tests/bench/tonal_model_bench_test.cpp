@@ -32,9 +32,8 @@ TEST(TonalModelBench, DISABLED_ColorCheckerAsPrinted) {
     profile.cmykw = build_cmykw_table(profile, curve, profile.mixture_levels, 33);
   PatchPredictionOptions block;
   if (const char* size = std::getenv("UNSCATTER_BENCH_BLOCK")) {
-    ASSERT_EQ(std::sscanf(size, "%lf %lf %lf", &block.width_mm, &block.thickness_mm,
-                          &block.sensor_mm),
-              3)
+    ASSERT_EQ(
+        std::sscanf(size, "%lf %lf %lf", &block.width_mm, &block.thickness_mm, &block.sensor_mm), 3)
         << "UNSCATTER_BENCH_BLOCK: \"width thickness sensor\" in mm";
   }
   if (const char* spp = std::getenv("UNSCATTER_BENCH_SPP"))
