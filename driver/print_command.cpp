@@ -268,8 +268,6 @@ void print_summary(const unscatter_driver_v1& driver, char* manifest_text, const
   driver.free_string(manifest_text);
 }
 
-// Several parts on one tray: each part's job is created and run in turn (its progress named
-// after it), then the tray places them and writes one job folder.
 // Under mpirun, lends the driver this process's group so that the jobs' predictions are
 // shared; a driver older than revision 3 cannot, and running it on every rank would only
 // repeat the work.
@@ -287,6 +285,8 @@ void lend_process_group(const unscatter_driver_v1& driver) {
   }
 }
 
+// Several parts on one tray: each part's job is created and run in turn (its progress named
+// after it), then the tray places them and writes one job folder.
 int run_tray(const unscatter_driver_v1& driver, const PrintArgs& args,
              const std::string& command_line, CliProgress& progress) {
   if (!UNSCATTER_DRIVER_HAS(&driver, tray_free))

@@ -38,7 +38,8 @@ mkdir "$root/c_out"
 # Scale-out: the binary links no MPI; the installed plug-in beside it serves mpirun.
 if grep -q " ./usr/lib/unscatter/libunscatter-mpi.so\$" "$root/contents"; then
   if ldd "$usr/bin/unscatter" | grep -q libmpi; then echo "unscatter links MPI"; exit 1; fi
-  mpirun --allow-run-as-root --oversubscribe -n 2 "$usr/bin/unscatter" predict \
+  mpirun --allow-run-as-root --oversubscribe --mca btl_vader_single_copy_mechanism none -n 2 \
+      "$usr/bin/unscatter" predict \
       "$root/model/demo.obj" --up z --size-mm 4 --spp 2 --threads 1 --quiet --out "$root/mpi"
   grep -q '"rank_busy_seconds"' "$root/mpi/report.json"
 fi

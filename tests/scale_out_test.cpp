@@ -20,7 +20,11 @@ using testing::run_unscatter;
 using testing::slice_bytes;
 using testing::TempDir;
 
-const std::string kMpirun = "mpirun --allow-run-as-root --oversubscribe -n 2";
+// Containers often forbid the cross-process reads of OpenMPI's single-copy transfers: the
+// tests copy through shared memory instead, which works everywhere.
+const std::string kMpiOptions =
+    "--allow-run-as-root --oversubscribe --mca btl_vader_single_copy_mechanism none";
+const std::string kMpirun = "mpirun " + kMpiOptions + " -n 2";
 
 class ScaleOut : public ::testing::Test {
  protected:
@@ -86,7 +90,7 @@ TEST_F(ScaleOut, CommandsThatPredictNothingAreRefusedOnSeveralRanks) {
   EXPECT_NE(run_unscatter("profiles", &log, kMpirun), 0);
   EXPECT_NE(log.find("only `predict` and `print`"), std::string::npos) << log;
   // One rank is one process: allowed.
-  EXPECT_EQ(run_unscatter("profiles", &log, "mpirun --allow-run-as-root -n 1"), 0) << log;
+  EXPECT_EQ(run_unscatter("profiles", &log, "mpirun " + kMpiOptions + " -n 1"), 0) << log;
 }
 
 }  // namespace
