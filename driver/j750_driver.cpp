@@ -459,18 +459,7 @@ void tray_free(unscatter_tray* tray) {
 std::unique_ptr<ProcessGroupRanks> process_group;
 
 unscatter_status set_process_group(const unscatter_process_group* group, char** error) {
-  return guarded(error, [&] {
-    if (!group) {
-      set_sample_ranks(nullptr);
-      process_group.reset();
-      return;
-    }
-    const std::string problem = process_group_problem(*group);
-    if (!problem.empty()) throw Error("set_process_group: " + problem);
-    auto ranks = std::make_unique<ProcessGroupRanks>(*group);
-    set_sample_ranks(ranks.get());
-    process_group = std::move(ranks);
-  });
+  return guarded(error, [&] { install_process_group(group, process_group, "set_process_group"); });
 }
 void free_string(char* text) {
   std::free(text);

@@ -130,7 +130,7 @@ void PrintJob::run(Interrupter& interrupter) {
   const fs::path partial = checkpointing_ ? partial_path(out_) : fs::path();
   // With scale-out every process runs this job; only rank 0 touches the folder (the others
   // read a checkpoint to resume from, and keep step through the predictions).
-  const bool writes = is_output_rank();
+  const bool writes = checkpointing_ && is_output_rank();
   std::optional<RefineLoopState> resumed;
   JobFingerprint fingerprint;
   if (checkpointing_) fingerprint = this->fingerprint();
@@ -142,7 +142,7 @@ void PrintJob::run(Interrupter& interrupter) {
       throw InputError(partial.string() + ": no unfinished job to resume (run without --resume)");
     // Checked before anything is touched: a foreign folder stays as it is.
     resumed = read_checkpoint(checkpoint_file(partial), fingerprint, kHeaderOnly);
-  } else if (checkpointing_ && writes) {
+  } else if (writes) {
     std::error_code ec;
     if (fs::exists(out_, ec) && !force_)
       throw OutputError(out_.string() + ": already exists (use --force to replace it)");
@@ -161,13 +161,12 @@ void PrintJob::run(Interrupter& interrupter) {
 
   // A cancelled or failed job leaves nothing; only a killed one leaves its checkpoint.
   PartialFolderGuard guard(writes ? partial : fs::path());
-  if (!checkpointing_ || !writes) guard.commit();
+  if (!writes) guard.commit();
   const auto refine_started = std::chrono::steady_clock::now();
   refine_job(
       *prepared_, profile_, settings_,
       [&](const RefineLoopState& state) {
-        if (checkpointing_ && writes)
-          write_checkpoint(checkpoint_file(partial), fingerprint, state);
+        if (writes) write_checkpoint(checkpoint_file(partial), fingerprint, state);
       },
       interrupter);
   refine_seconds_ = seconds_since(refine_started);

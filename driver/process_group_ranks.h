@@ -2,6 +2,7 @@
 // The predictions' SampleRanks (core/predict/sample_ranks.h) over a process group of the driver
 // ABI: how the host, which joins the MPI job, lends it to the driver library, which holds its
 // own copy of the core.
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -49,5 +50,22 @@ class ProcessGroupRanks final : public SampleRanks {
  private:
   unscatter_process_group group_;
 };
+
+/// Checks `group` (throws Error naming the problem, after `what`), makes its ranks the
+/// predictions' (set_sample_ranks) and keeps them in `owned`; nullptr: one process again.
+inline void install_process_group(const unscatter_process_group* group,
+                                  std::unique_ptr<ProcessGroupRanks>& owned,
+                                  const std::string& what) {
+  if (!group) {
+    set_sample_ranks(nullptr);
+    owned.reset();
+    return;
+  }
+  const std::string problem = process_group_problem(*group);
+  if (!problem.empty()) throw Error(what + ": " + problem);
+  auto ranks = std::make_unique<ProcessGroupRanks>(*group);
+  set_sample_ranks(ranks.get());
+  owned = std::move(ranks);
+}
 
 }  // namespace unscatter

@@ -54,12 +54,9 @@ void ScaleOut::join(int* argc, char*** argv) {
                                   " missing)");
   const unscatter_process_group* group = join_mpi(argc, argv);
   if (!group) throw Error("MPI did not start (MPI_Init_thread failed)");
-  const std::string problem = process_group_problem(*group);
-  if (!problem.empty()) throw Error("MPI plug-in: " + problem);
+  install_process_group(group, ranks_, "MPI plug-in");
   group_ = group;
   joined_group = group;
-  ranks_ = std::make_unique<ProcessGroupRanks>(*group);
-  set_sample_ranks(ranks_.get());
   if (group->rank != 0) {
     // The other ranks run the same job; one voice is enough.
     std::fflush(stdout);
@@ -78,7 +75,7 @@ void ScaleOut::join(int* argc, char*** argv) {
 void ScaleOut::leave(int exit_code) {
   if (!group_ || left_) return;
   left_ = true;
-  set_sample_ranks(nullptr);
+  install_process_group(nullptr, ranks_, "");
   std::fflush(stdout);
   std::fflush(stderr);
   if (error_stream_) std::fflush(error_stream_);

@@ -6,7 +6,7 @@
 #include <filesystem>
 #include <memory>
 
-#include "core/predict/sample_ranks.h"
+#include "driver/process_group_ranks.h"
 #include "unscatter/driver_abi.h"
 
 namespace unscatter {
@@ -47,7 +47,7 @@ class ScaleOut {
  private:
   void* plugin_ = nullptr;
   const unscatter_process_group* group_ = nullptr;
-  std::unique_ptr<SampleRanks> ranks_;
+  std::unique_ptr<ProcessGroupRanks> ranks_;
   std::FILE* error_stream_ = nullptr;
   bool left_ = false;
 };
