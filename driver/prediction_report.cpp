@@ -89,6 +89,7 @@ PredictionSummary write_prediction_report(const fs::path& dir, const SolutionGri
         {"spp", options.spp},
         {"seed", options.seed},
         {"big_steps", options.shell_tracing},
+        {"fast_walk", options.fast_walk},
         {"seconds", prediction.seconds},
         {"largest_stderr", s.largest_stderr},
         {"delta_e00",

@@ -5,6 +5,7 @@
 #include <sys/wait.h>
 #include <algorithm>
 #include <array>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
@@ -14,6 +15,7 @@
 #include "core/common/error.h"
 #include "formats/mesh_io.h"
 #include "formats/profile_json.h"
+#include "tests/test_meshes.h"
 
 namespace unscatter::testing {
 
@@ -126,6 +128,21 @@ JobSettings direct_settings() {
   JobSettings settings;
   settings.mode = PrintMode::Direct;
   return settings;
+}
+
+JobState banded_sphere_job(double diameter_mm, const PrinterProfile& profile) {
+  const double radius_mm = 0.5 * diameter_mm;
+  Scene sphere = make_icosphere(radius_mm, {0, 0, 0}, 6);
+  for (const glm::vec3& p : sphere.positions) {
+    const int band = int(std::floor((p.z + float(radius_mm)) / 2.5f)) % 4;
+    const glm::vec3 colours[4] = {
+        {0.8f, 0.1f, 0.1f}, {0.1f, 0.5f, 0.8f}, {0.9f, 0.8f, 0.1f}, {0.05f, 0.05f, 0.05f}};
+    sphere.colors.push_back(colours[band]);
+  }
+  Diagnostics diagnostics;
+  JobSettings settings = direct_settings();
+  settings.direct_shell_mm = 0.3;
+  return prepare_job(std::move(sphere), profile, settings, null_interrupter(), diagnostics);
 }
 
 void expect_model_error(const std::filesystem::path& file, const std::string& expected) {

@@ -68,6 +68,10 @@ PrinterProfile shipped_profile(const std::string& name);
 JobSettings direct_settings();
 /// The job's current solution halftoned into a MaterialGrid.
 MaterialGrid job_material_grid(const JobState& job, const PrinterProfile& profile);
+/// The speed benchmarks' print: a sphere of `diameter_mm` (icosphere, 6 subdivisions), white
+/// with a 0.3 mm direct-mode shell of colour bands 2.5 mm wide (red, blue, yellow, black), so
+/// the shell holds every mixing material.
+JobState banded_sphere_job(double diameter_mm, const PrinterProfile& profile);
 
 /// Sets (or, with nullopt, unsets) an environment variable for one scope: profile and driver
 /// folders follow the environment, and the tests of one binary share one process.

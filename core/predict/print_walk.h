@@ -9,6 +9,7 @@
 #include "core/predict/material_grid.h"
 #include "core/predict/shell_tracing.h"
 #include "core/predict/transport.h"
+#include "core/profile/printer_profile.h"
 
 namespace unscatter {
 
@@ -61,5 +62,21 @@ class PrintBoundary {
  private:
   const Boundary& boundary_;
 };
+
+/// The walk of a whole-print prediction: the profile's index of refraction, and with `fast` the
+/// speed-ups that keep the answer (rays that look ahead, reused clearances, big steps from 2
+/// mean free paths, prefetched step tables; BENCHMARKS.md "Faster walk"). Without them: the
+/// walk the speed-ups are measured against.
+inline WalkSettings prediction_walk_settings(const PrinterProfile& profile, bool fast) {
+  WalkSettings walk;
+  walk.eta_inside = profile.index_of_refraction;
+  if (fast) {
+    walk.ray_lookahead_mfp = kRayLookaheadMfp;
+    walk.reuse_clearance = true;
+    walk.shell_min_radius = kShellSmallestRadius;
+    walk.prefetch_steps = true;
+  }
+  return walk;
+}
 
 }  // namespace unscatter

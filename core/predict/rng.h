@@ -65,6 +65,14 @@ class PathRng {
     return result;
   }
 
+  /// What next_u64() will return after `skip` more draws, without drawing (for prefetching
+  /// what a coming draw will pick).
+  constexpr std::uint64_t peek_u64(int skip = 0) const {
+    PathRng ahead = *this;
+    for (int i = 0; i < skip; ++i) ahead.next_u64();
+    return ahead.next_u64();
+  }
+
   /// Uniform in the open interval (0, 1), 53 bits: safe for log(u) and 1 / u.
   constexpr double uniform_open() { return (double(next_u64() >> 11) + 0.5) * 0x1.0p-53; }
 

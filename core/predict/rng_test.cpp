@@ -88,5 +88,19 @@ TEST(SamplingMath, ZigguratIsTheUnitExponential) {
   EXPECT_NEAR(sum2 / n - mean * mean, 1.0, 5.0 * std::sqrt(8.0 / n));
 }
 
+// A peek is the draw it announces, and leaves the stream where it was.
+TEST(PathRng, PeekAnnouncesADrawWithoutTakingIt) {
+  PathRng rng(3, 1, 4, 1);
+  for (int skip = 0; skip < 4; ++skip) {
+    const std::uint64_t announced = rng.peek_u64(skip);
+    PathRng copy = rng;
+    for (int i = 0; i < skip; ++i) copy.next_u64();
+    EXPECT_EQ(copy.next_u64(), announced) << skip;
+  }
+  const std::uint64_t next = rng.peek_u64();
+  EXPECT_EQ(rng.next_u64(), next);
+  EXPECT_NE(rng.peek_u64(), next);
+}
+
 }  // namespace
 }  // namespace unscatter

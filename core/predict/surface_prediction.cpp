@@ -28,8 +28,7 @@ SurfacePrediction predict_surface_samples(const SolutionGrid& grid, const Materi
       GridChannelMedium(medium, 0, options.shell_tracing),
       GridChannelMedium(medium, 1, options.shell_tracing),
       GridChannelMedium(medium, 2, options.shell_tracing)};
-  WalkSettings walk;
-  walk.eta_inside = profile.index_of_refraction;
+  const WalkSettings walk = prediction_walk_settings(profile, options.fast_walk);
 
   const size_t n = grid.samples.size();
   SurfacePrediction result;

@@ -24,6 +24,10 @@ struct SurfacePredictionOptions {
   /// MaterialGrid::homogeneous_radius_mm and Boundary::clearance bound them). Off: every
   /// collision is walked (for checks against the plain walk).
   bool shell_tracing = true;
+  /// The walk's speed-ups beyond big steps (BENCHMARKS.md "Faster walk"); each keeps the
+  /// answer and changes only the cost. Off: the walk as it was before them, the baseline that
+  /// tests/bench/sphere_predict_bench_test measures them against.
+  bool fast_walk = true;
 };
 
 /// Predicted linear RGB per surface sample, with the standard error of each mean.

@@ -31,14 +31,19 @@ struct PredictedPrint {
   SurfacePrediction prediction;
 };
 
+// Which walk: the engine (fast), big steps without the fast walk's speed-ups (today's), or every
+// collision walked (plain, the reference).
+enum class Walk { Fast, Today, Plain };
+
 SurfacePrediction predict(const JobState& job, const PrinterProfile& profile, std::uint64_t spp,
-                          std::uint64_t seed = 0, bool shell_tracing = true) {
+                          std::uint64_t seed = 0, Walk walk = Walk::Fast) {
   const MaterialGrid medium = testing::job_material_grid(job, profile);
   const Boundary boundary = Boundary(job.grid, profile.clear_coat_mm);
   SurfacePredictionOptions options;
   options.spp = spp;
   options.seed = seed;
-  options.shell_tracing = shell_tracing;
+  options.shell_tracing = walk != Walk::Plain;
+  options.fast_walk = walk == Walk::Fast;
   return predict_surface_samples(job.grid, medium, boundary, profile, options);
 }
 
@@ -313,8 +318,10 @@ TEST_F(SpherePrediction, ErrorFallsAsOneOverSqrtSpp) {
   EXPECT_LT(mean.x, 0.96);
 }
 
-// Big steps (shell tracing through the white core) must not change the prediction: the mean
-// over all samples per channel with and without them agrees within 3 combined standard errors,
+// Big steps (shell tracing through the white core) must not change the prediction, in today's
+// walk nor in the fast one (smaller steps, rays that look ahead, reused clearances): the mean
+// over all samples per channel of each agrees with the plain walk's within 3 combined standard
+// errors,
 // at enough paths that 3 standard errors is below 0.002. The noise is measured, not taken from
 // the per-sample estimate (biased low at few heavy-tailed paths): two runs per walk with other
 // seeds, whose difference at sample s, d_s, gives d_s^2 / 2 as an unbiased estimate of one
@@ -333,9 +340,9 @@ TEST(SurfacePrediction, BigStepsAgreeWithThePlainWalk) {
     glm::dvec3 mean{0.0}, stderr_of_mean{0.0};
     TransportCounters counters;
   };
-  auto run = [&](bool big_steps, std::uint64_t seed_a, std::uint64_t seed_b) {
-    const SurfacePrediction a = predict(job, profile, kSpp, seed_a, big_steps);
-    const SurfacePrediction b = predict(job, profile, kSpp, seed_b, big_steps);
+  auto run = [&](Walk walk, std::uint64_t seed_a, std::uint64_t seed_b) {
+    const SurfacePrediction a = predict(job, profile, kSpp, seed_a, walk);
+    const SurfacePrediction b = predict(job, profile, kSpp, seed_b, walk);
     const double n = double(a.mean.size());
     WalkMean out;
     glm::dvec3 spread(0.0);
@@ -349,18 +356,24 @@ TEST(SurfacePrediction, BigStepsAgreeWithThePlainWalk) {
     out.counters += b.counters;
     return out;
   };
-  const WalkMean big = run(true, 3, 5), plain = run(false, 4, 6);
-  EXPECT_GT(big.counters.shell_steps, 0u);
+  const WalkMean fast = run(Walk::Fast, 3, 5), today = run(Walk::Today, 7, 9),
+                 plain = run(Walk::Plain, 4, 6);
+  EXPECT_GT(today.counters.shell_steps, 0u);
   EXPECT_EQ(plain.counters.shell_steps, 0u);
-  for (int c = 0; c < 3; ++c) {
-    const double combined = std::hypot(big.stderr_of_mean[c], plain.stderr_of_mean[c]);
-    std::printf("[ info ] channel %d: %.5f with big steps, %.5f without (combined se %.5f)\n", c,
-                big.mean[c], plain.mean[c], combined);
-    EXPECT_LT(3.0 * combined, 0.002) << "channel " << c << ": too few paths to tell";
-    EXPECT_NEAR(big.mean[c], plain.mean[c], 3.0 * combined) << "channel " << c;
-  }
-  std::printf("[ info ] collisions %.3g with big steps (%llu steps), %.3g without\n",
-              double(big.counters.collisions()), (unsigned long long)big.counters.shell_steps,
+  // The fast walk's smaller steps replace walked collisions (that is where its time goes).
+  EXPECT_GT(fast.counters.shell_steps, today.counters.shell_steps);
+  EXPECT_LT(fast.counters.collisions(), today.counters.collisions());
+  for (const auto& [name, walk] : {std::pair{"fast", &fast}, std::pair{"today's", &today}})
+    for (int c = 0; c < 3; ++c) {
+      const double combined = std::hypot(walk->stderr_of_mean[c], plain.stderr_of_mean[c]);
+      std::printf("[ info ] channel %d: %.5f with the %s walk, %.5f plain (combined se %.5f)\n", c,
+                  walk->mean[c], name, plain.mean[c], combined);
+      EXPECT_LT(3.0 * combined, 0.002) << name << ", channel " << c << ": too few paths to tell";
+      EXPECT_NEAR(walk->mean[c], plain.mean[c], 3.0 * combined) << name << ", channel " << c;
+    }
+  std::printf("[ info ] collisions %.3g fast (%llu steps), %.3g today's (%llu steps), %.3g plain\n",
+              double(fast.counters.collisions()), (unsigned long long)fast.counters.shell_steps,
+              double(today.counters.collisions()), (unsigned long long)today.counters.shell_steps,
               double(plain.counters.collisions()));
 }
 

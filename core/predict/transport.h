@@ -128,6 +128,11 @@ struct TransportCounters {
 /// absorption: variance up by 1.6x).
 inline constexpr double kRouletteWeight = 0.5;
 
+/// WalkSettings::ray_lookahead_mfp of the fast walk. Measured on the 2 cm bench sphere: the coat's
+/// rays per path fell from 5.5 / 7.8 / 10.9 (R, G, B) to 2.9 / 3.4 / 3.8 at 4 mean free paths
+/// and 2.7 / 2.9 / 2.4 at 16; a longer ray costs Embree little more in a narrow coat.
+inline constexpr double kRayLookaheadMfp = 16.0;
+
 /// Parameters of the walk that are not the medium's.
 struct WalkSettings {
   /// Index of refraction inside the boundary relative to outside (print in air: 1.5).
@@ -137,6 +142,20 @@ struct WalkSettings {
   std::uint64_t max_collisions = 100'000'000;
   /// Weight below which Russian roulette plays (see kRouletteWeight).
   double roulette_weight = kRouletteWeight;
+  /// How far [mean free paths of the majorant] a boundary ray looks past the flight's end while
+  /// the path goes straight on (after a null collision, a reflection, and at its start): in the
+  /// clear coat, where nearly every collision is null, one ray then serves the whole crossing
+  /// instead of one per flight. 0: rays end at the flight's end.
+  double ray_lookahead_mfp = 0.0;
+  /// Reuse a clearance while the path stays near where it was asked: the distance to the
+  /// boundary changes by at most the distance moved, so clearance(p0) - |p - p0| bounds it at p,
+  /// and clearance() is asked again only when a flight or a big step needs more (the same
+  /// decisions as asking at every collision, without the table look-ups).
+  bool reuse_clearance = false;
+  /// Prefetch the shell table entry a big step is likely to read (ShellTables::prefetch).
+  bool prefetch_steps = false;
+  /// Smallest optical radius of a big step (shell_tracing.h).
+  double shell_min_radius = kShellMinRadius;
 };
 
 /// How a path ended.
@@ -164,18 +183,44 @@ PathExit trace_path(const Medium& medium, const Boundary& boundary, glm::dvec3 p
   const ExponentialZiggurat& exponential = exponential_ziggurat();
   std::uint64_t collisions = 0;
   ++counters.paths;
+  const double lookahead = settings.ray_lookahead_mfp * inv_majorant;
+  // The path goes on along `direction` past this flight unless a real collision turns it.
+  bool straight = true;
+  int last_step = -1;  // table of the path's last big step
 
   // `reach` is the distance to the boundary along `direction` when `exact`, else a lower bound
-  // (the clearance, or 0: unknown); `hit` is valid only when exact.
+  // (the clearance, or 0: unknown); `hit` is valid only when exact. With reuse_clearance,
+  // `reach` may also be the bound of the ball of radius `ball_clearance` around `ball_centre`
+  // (`from_ball`): a flight past it asks clearance() before casting a ray.
   BoundaryHit hit;
   double reach = 0.0;
   bool exact = false;
+  bool from_ball = false;
+  glm::dvec3 ball_centre = position;
+  double ball_clearance = 0.0;
+  // A lower bound of the distance from `position` to the boundary, asked afresh.
+  auto ask_clearance = [&] {
+    if constexpr (BoundaryWithClearance<Boundary>) {
+      ball_centre = position;
+      ball_clearance = boundary.clearance(position);
+      return ball_clearance;
+    } else {
+      return 0.0;
+    }
+  };
+  // The same, from the last ball when it says something (never more than ask_clearance()).
+  auto known_clearance = [&] { return ball_clearance - glm::length(position - ball_centre); };
   auto locate_boundary = [&] {
-    if constexpr (BoundaryWithClearance<Boundary>)
-      reach = boundary.clearance(position);
-    else
-      reach = 0.0;
     exact = false;
+    from_ball = false;
+    if constexpr (BoundaryWithClearance<Boundary>) {
+      if (settings.reuse_clearance) {
+        reach = known_clearance();
+        from_ball = true;
+        return;
+      }
+    }
+    reach = ask_clearance();
   };
   locate_boundary();
 
@@ -184,9 +229,14 @@ PathExit trace_path(const Medium& medium, const Boundary& boundary, glm::dvec3 p
     // known exactly.
     const double t = vacuum ? std::numeric_limits<double>::infinity()
                             : sample_exponential(rng, exponential) * inv_majorant;
+    if (t >= reach && from_ball) {
+      reach = ask_clearance();
+      from_ball = false;
+    }
     if (t >= reach) {
       if (!exact) {
-        hit = boundary.intersect(position, direction, t);
+        const double tmax = straight ? std::max(t, lookahead) : t;
+        hit = boundary.intersect(position, direction, tmax);
         if (hit.distance < std::numeric_limits<double>::infinity()) {
           reach = hit.distance;
           exact = true;
@@ -195,7 +245,7 @@ PathExit trace_path(const Medium& medium, const Boundary& boundary, glm::dvec3 p
           ++counters.truncated;
           return {0.0, -1, position, direction};
         } else {
-          reach = t;  // no crossing up to the flight's end, and beyond it unknown: 0 after it
+          reach = tmax;  // no crossing up to tmax, and beyond it unknown
         }
       }
       if (exact && t >= reach) {
@@ -212,6 +262,7 @@ PathExit trace_path(const Medium& medium, const Boundary& boundary, glm::dvec3 p
           direction = glm::normalize(direction);
           reach = 0.0;  // on the boundary: the next flight asks intersect()
           exact = false;
+          straight = true;
           continue;
         }
         ++counters.exits;
@@ -229,10 +280,16 @@ PathExit trace_path(const Medium& medium, const Boundary& boundary, glm::dvec3 p
     // majorant (everywhere in a print but the clear coat).
     if (c.sigma_t < majorant && rng.uniform() * majorant >= c.sigma_t) {
       ++counters.null_collisions;
+      straight = true;
       continue;
     }
     ++counters.real_collisions;
+    straight = false;
     weight *= c.albedo;
+    if (settings.prefetch_steps && last_step >= 0 && c.shells != nullptr)
+      // The entry a big step from here would read, if it used the last step's table: its index
+      // is the draw after the roulette's (if it plays) and the two of the scattering.
+      c.shells->prefetch(last_step, rng.peek_u64(weight < settings.roulette_weight ? 3 : 2) >> 11);
     if (weight < settings.roulette_weight) {
       // Unbiased Russian roulette: survive with probability weight / roulette_weight, then
       // carry roulette_weight. A zero weight (clear material, albedo 0) always ends here.
@@ -256,16 +313,21 @@ PathExit trace_path(const Medium& medium, const Boundary& boundary, glm::dvec3 p
       bool located = false;
       while (here->shells != nullptr) {
         const double radius = medium.homogeneous_radius(position);
-        if (!(here->sigma_t * radius >= kShellMinRadius)) break;
-        const double clear = boundary.clearance(position);
-        const int k = here->shells->pick(here->sigma_t * std::min(radius, clear));
+        if (!(here->sigma_t * radius >= settings.shell_min_radius)) break;
+        // Past the ball's bound the step would be limited by the clearance: ask it then.
+        double clear = settings.reuse_clearance ? known_clearance() : -1.0;
+        if (!(clear >= radius)) clear = ask_clearance();
+        const int k =
+            here->shells->pick(here->sigma_t * std::min(radius, clear), settings.shell_min_radius);
         if (k < 0) {
           reach = clear;
           exact = false;
+          from_ball = false;  // no step: the clearance limited it, so it was asked here
           located = true;
           break;
         }
         const ShellExit& step = here->shells->entry(k, rng.next_u64() >> 11);
+        last_step = k;
         ++counters.shell_steps;
         counters.shell_collisions += step.collisions;
         collisions += step.collisions;

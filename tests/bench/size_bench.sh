@@ -10,7 +10,7 @@ spp=${2:-16}
 out=$(mktemp -d)
 trap 'rm -rf "$out"' EXIT
 for cm in 1 2 4; do
-  UNSCATTER_BENCH_DIAMETER_CM=$cm UNSCATTER_BENCH_SPP=$spp UNSCATTER_BENCH_PLAIN=0 \
+  UNSCATTER_BENCH_DIAMETER_CM=$cm UNSCATTER_BENCH_SPP=$spp UNSCATTER_BENCH_RUNS=fast \
     /usr/bin/time -f "peak_kb %M" -o "$out/time$cm" "$build/tests/sphere_predict_bench_test" \
     --gtest_also_run_disabled_tests --gtest_filter='*TwoCentimetreSphere' > "$out/log$cm" 2>&1
   grep -E "sphere" "$out/log$cm"

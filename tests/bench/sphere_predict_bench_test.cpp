@@ -1,9 +1,10 @@
 // Benchmark (disabled in the suite): predict every surface sample of a 2 cm sphere, white with
 // a 0.3 mm coloured shell, with the reference profile. Run as
 //   UNSCATTER_BENCH_SPP=64 build/tests/sphere_predict_bench_test --gtest_also_run_disabled_tests
-// It runs with big steps (shell tracing), then without as the baseline of the same run
-// (UNSCATTER_BENCH_PLAIN=0 skips the baseline), and prints both, the speed-up and how far the
-// all-sample means moved in units of their combined standard error. UNSCATTER_BENCH_DIAMETER_CM
+// UNSCATTER_BENCH_RUNS (default "fast,today") lists the walks to run in one process: "fast"
+// (the engine), "today" (big steps without the fast walk's speed-ups, the baseline) and
+// "plain" (every collision walked); it prints each, and the first's speed and all-sample means
+// against each other's, in units of their combined standard error. UNSCATTER_BENCH_DIAMETER_CM
 // (default 2) sizes the sphere, for the cost against size (tests/bench/size_bench.sh).
 #include <gtest/gtest.h>
 
@@ -12,8 +13,11 @@
 #include <cstdio>
 #include <cstdlib>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "core/job/job.h"
+#include "core/predict/shell_tracing.h"
 #include "core/predict/surface_prediction.h"
 #include "formats/profile_json.h"
 #include "tests/test_meshes.h"
@@ -27,19 +31,7 @@ TEST(SpherePredictBench, DISABLED_TwoCentimetreSphere) {
   const char* diameter_env = std::getenv("UNSCATTER_BENCH_DIAMETER_CM");
   const double radius_mm = 5.0 * (diameter_env ? std::strtod(diameter_env, nullptr) : 2.0);
   const auto started = std::chrono::steady_clock::now();
-  Scene sphere = testing::make_icosphere(radius_mm, {0, 0, 0}, 6);
-  // A texture of colour bands (vertex colours) so the shell holds every mixing material.
-  for (const glm::vec3& p : sphere.positions) {
-    const int band = int(std::floor((p.z + float(radius_mm)) / 2.5f)) % 4;
-    const glm::vec3 colours[4] = {
-        {0.8f, 0.1f, 0.1f}, {0.1f, 0.5f, 0.8f}, {0.9f, 0.8f, 0.1f}, {0.05f, 0.05f, 0.05f}};
-    sphere.colors.push_back(colours[band]);
-  }
-  Diagnostics diagnostics;
-  JobSettings settings = testing::direct_settings();
-  settings.direct_shell_mm = 0.3;
-  const JobState job =
-      prepare_job(std::move(sphere), profile, settings, null_interrupter(), diagnostics);
+  const JobState job = testing::banded_sphere_job(2.0 * radius_mm, profile);
   const MaterialGrid medium = testing::job_material_grid(job, profile);
   const Boundary boundary = Boundary(job.grid, profile.clear_coat_mm);
   std::printf("%.0f mm sphere: job and boundary built in %.1f s\n", 2.0 * radius_mm,
@@ -47,8 +39,6 @@ TEST(SpherePredictBench, DISABLED_TwoCentimetreSphere) {
   const char* env = std::getenv("UNSCATTER_BENCH_SPP");
   SurfacePredictionOptions options;
   options.spp = env ? std::strtoull(env, nullptr, 10) : 64;
-  const char* plain_env = std::getenv("UNSCATTER_BENCH_PLAIN");
-  const bool baseline = !(plain_env && std::string(plain_env) == "0");
   auto report = [&](const char* name, const SurfacePrediction& p) {
     const double paths = double(p.counters.paths);
     std::printf(
@@ -70,23 +60,38 @@ TEST(SpherePredictBench, DISABLED_TwoCentimetreSphere) {
     }
     return mean;
   };
-  options.shell_tracing = true;
-  const SurfacePrediction big =
-      predict_surface_samples(job.grid, medium, boundary, profile, options);
-  report("big steps", big);
-  if (!baseline) return;
-  options.shell_tracing = false;
-  const SurfacePrediction plain =
-      predict_surface_samples(job.grid, medium, boundary, profile, options);
-  report("no big steps", plain);
-  glm::dvec3 var_big, var_plain;
-  const glm::dvec3 mean_big = all_sample_mean(big, var_big),
-                   mean_plain = all_sample_mean(plain, var_plain);
-  std::printf("speed-up %.2fx in time; all-sample means", plain.seconds / big.seconds);
-  for (int c = 0; c < 3; ++c)
-    std::printf(" %.5f vs %.5f (%+.2f se)", mean_big[c], mean_plain[c],
-                (mean_big[c] - mean_plain[c]) / std::sqrt(var_big[c] + var_plain[c]));
-  std::printf("\n");
+  // The runs, in order: "fast" (this engine), "today" (big steps without the fast walk's
+  // speed-ups: the baseline of BENCHMARKS.md "Faster walk"), "plain" (every collision walked).
+  const char* runs_env = std::getenv("UNSCATTER_BENCH_RUNS");
+  const std::string runs = runs_env ? runs_env : "fast,today";
+  // The shell tables are built once per process on first use (~3 s): before any run is timed.
+  for (const Material& material : profile.materials)
+    for (int c = 0; c < 3; ++c)
+      for (int k = 0; k < kShellRadii; ++k) ShellTables::for_g(material.g[c]).entry(k, 0);
+  std::vector<std::pair<std::string, SurfacePrediction>> done;
+  size_t from = 0;
+  while (from <= runs.size()) {
+    const size_t comma = std::min(runs.find(',', from), runs.size());
+    const std::string name = runs.substr(from, comma - from);
+    from = comma + 1;
+    if (name.empty()) continue;
+    ASSERT_TRUE(name == "fast" || name == "today" || name == "plain") << name;
+    options.shell_tracing = name != "plain";
+    options.fast_walk = name == "fast";
+    done.emplace_back(name, predict_surface_samples(job.grid, medium, boundary, profile, options));
+    report(name.c_str(), done.back().second);
+  }
+  for (size_t r = 1; r < done.size(); ++r) {
+    const SurfacePrediction &a = done[0].second, &b = done[r].second;
+    glm::dvec3 var_a, var_b;
+    const glm::dvec3 mean_a = all_sample_mean(a, var_a), mean_b = all_sample_mean(b, var_b);
+    std::printf("%s against %s: %.2fx the speed; all-sample means", done[0].first.c_str(),
+                done[r].first.c_str(), b.seconds / a.seconds);
+    for (int c = 0; c < 3; ++c)
+      std::printf(" %.5f vs %.5f (%+.2f se)", mean_a[c], mean_b[c],
+                  (mean_a[c] - mean_b[c]) / std::sqrt(var_a[c] + var_b[c]));
+    std::printf("\n");
+  }
 }
 
 }  // namespace
