@@ -233,6 +233,12 @@ CLI::App* add_predict_command(CLI::App& app, PredictArgs& args) {
       ->capture_default_str()
       ->check(CLI::Range(std::uint64_t(2), std::uint64_t(1) << 24));
   predict->add_option("--seed", args.predict.seed, "Random seed")->capture_default_str();
+  predict
+      ->add_option("--walk", args.walk,
+                   "fast: the engine; baseline: big steps without the fast walk's speed-ups; "
+                   "plain: every collision walked (the reference). Same answers, other costs")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"fast", "baseline", "plain"}));
   predict->add_flag("--force", args.force, "Replace an existing report folder");
   return predict;
 }
@@ -273,8 +279,11 @@ int run_predict(const PredictArgs& args) {
   CliProgress& progress = console.progress;
   const PredictableJob p =
       prepare_predictable_job(args.job, console.interrupter, console.diagnostics);
+  SurfacePredictionOptions options = args.predict;
+  options.shell_tracing = args.walk != "plain";
+  options.fast_walk = args.walk == "fast";
   const SurfacePrediction prediction = predict_surface_samples(
-      p.job.grid, *p.medium, *p.boundary, p.profile, args.predict, console.interrupter);
+      p.job.grid, *p.medium, *p.boundary, p.profile, options, console.interrupter);
   // With scale-out every rank holds the whole prediction; rank 0 writes it.
   if (!is_output_rank()) return 0;
   const nlohmann::json job = {
@@ -283,7 +292,7 @@ int run_predict(const PredictArgs& args) {
       {"mode", "direct"},
       {"object_mm", {p.job.object_size_mm.x, p.job.object_size_mm.y, p.job.object_size_mm.z}}};
   const PredictionSummary s =
-      write_prediction_report(args.out, p.job.grid, prediction, args.predict, job, args.force);
+      write_prediction_report(args.out, p.job.grid, prediction, options, job, args.force);
   if (!args.job.quiet) {
     progress.clear_line();
     std::fprintf(stderr,

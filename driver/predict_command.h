@@ -43,6 +43,9 @@ struct PredictArgs {
   ModelJobArgs job;
   std::string out;
   SurfacePredictionOptions predict;
+  /// --walk: "fast" (the engine), "baseline" (big steps without the fast walk's speed-ups) or
+  /// "plain" (every collision walked, the reference); sets predict's shell_tracing, fast_walk.
+  std::string walk = "fast";
   bool force = false;
 };
 

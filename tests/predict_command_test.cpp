@@ -86,6 +86,23 @@ TEST_F(PredictCommand, BadInputLeavesNothingBehind) {
   EXPECT_NE(log.find("already exists"), std::string::npos) << log;
   EXPECT_TRUE(fs::is_empty(out));
   EXPECT_NE(predict(out, "--spp 1", &log), 0);  // at least 2 paths: a standard error needs them
+  EXPECT_NE(predict(out, "--walk fastest", &log), 0);
+  EXPECT_NE(log.find("--walk"), std::string::npos) << log;
+  EXPECT_TRUE(fs::is_empty(out));
+}
+
+// --walk picks the walk, and the report says which: the baseline keeps big steps without the
+// fast walk's speed-ups, plain walks every collision.
+TEST_F(PredictCommand, ReportSaysWhichWalkPredicted) {
+  std::string log;
+  for (const std::string walk : {"fast", "baseline", "plain"}) {
+    const fs::path out = dir.path / walk;
+    ASSERT_EQ(predict(out, "--walk " + walk, &log), 0) << log;
+    const nlohmann::json p =
+        nlohmann::json::parse(testing::read_file(out / "report.json")).at("prediction");
+    EXPECT_EQ(p.at("fast_walk"), walk == "fast") << walk;
+    EXPECT_EQ(p.at("big_steps"), walk != "plain") << walk;
+  }
 }
 
 }  // namespace

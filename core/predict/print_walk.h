@@ -64,8 +64,8 @@ class PrintBoundary {
 };
 
 /// The walk of a whole-print prediction: the profile's index of refraction, and with `fast` the
-/// speed-ups that keep the answer (rays that look ahead, reused clearances, big steps from 2
-/// mean free paths, prefetched step tables; BENCHMARKS.md "Faster walk"). Without them: the
+/// speed-ups that keep the answer (rays that look ahead, reused clearances, prefetched step
+/// tables; BENCHMARKS.md "Faster walk"). Without them: the
 /// walk the speed-ups are measured against.
 inline WalkSettings prediction_walk_settings(const PrinterProfile& profile, bool fast) {
   WalkSettings walk;
@@ -73,7 +73,6 @@ inline WalkSettings prediction_walk_settings(const PrinterProfile& profile, bool
   if (fast) {
     walk.ray_lookahead_mfp = kRayLookaheadMfp;
     walk.reuse_clearance = true;
-    walk.shell_min_radius = kShellSmallestRadius;
     walk.prefetch_steps = true;
   }
   return walk;

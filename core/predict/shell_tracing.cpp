@@ -54,23 +54,12 @@ ShellExit simulate_exit(const HenyeyGreenstein& phase, double radius, PathRng& r
   }
 }
 
-// The random numbers of entry `index` of table k. Tables from kShellMinRadius up keep the
-// streams they had before the smaller radii were added below them (their entries, and so every
-// default walk, are unchanged); the smaller radii draw from streams of their own.
-PathRng entry_rng(std::uint64_t g_key, int k, size_t index) {
-  const int first_default =
-      int(std::lround(2.0 * std::log2(kShellMinRadius / kShellSmallestRadius)));
-  if (k >= first_default)
-    return PathRng(kShellSeed, g_key, (size_t(k - first_default) << kShellEntryBits) + index, 0);
-  return PathRng(kShellSeed, g_key, index, std::uint64_t(1 + k));
-}
-
 }  // namespace
 
 ShellTables::ShellTables(double g) : g_(g) {
   static_cast<void>(HenyeyGreenstein(g));  // validates g now, not at the first big step
   for (int k = 0; k < kShellRadii; ++k)
-    radii_[size_t(k)] = kShellSmallestRadius * std::pow(2.0, 0.5 * k);
+    radii_[size_t(k)] = kShellMinRadius * std::pow(2.0, 0.5 * k);
   entries_.resize(size_t(kShellRadii) << kShellEntryBits);
 }
 
@@ -87,7 +76,7 @@ void ShellTables::build(int k) const {
       tbb::parallel_for(tbb::blocked_range<size_t>(first, first + kShellEntries, 256),
                         [&](const tbb::blocked_range<size_t>& range) {
                           for (size_t i = range.begin(); i != range.end(); ++i) {
-                            PathRng rng = entry_rng(g_key, k, i - first);
+                            PathRng rng(kShellSeed, g_key, i, 0);
                             entries_[i] = simulate_exit(phase, radii_[size_t(k)], rng, exponential);
                           }
                         });

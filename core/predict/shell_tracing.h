@@ -35,13 +35,9 @@ struct ShellExit {
   std::uint32_t collisions;  ///< real collisions inside the sphere
 };
 
-/// Optical radii of the tables: 2 * sqrt(2)^k, k = 0..10 (2 to 64 mean free paths).
-/// kShellMinRadius is the smallest a walk uses by default: below 4 a step saved too few
-/// collisions to pay for its table look-up and rotation in the walk that asked the clearance at
-/// every collision. The fast walk (WalkSettings::shell_min_radius) steps from 2, where a step
-/// still stands for ~5 collisions and its clearance costs no look-up.
-inline constexpr int kShellRadii = 11;
-inline constexpr double kShellSmallestRadius = 2.0;
+/// Optical radii of the tables: 4 * sqrt(2)^k, k = 0..8 (4 to 64 mean free paths). Below 4 a
+/// step saves too few collisions to pay for its table look-up and rotation.
+inline constexpr int kShellRadii = 9;
 inline constexpr double kShellMinRadius = 4.0;
 /// Walks per table: a power of two, so an entry is picked with a mask. 2^16 walks of all nine
 /// radii are 1.7e8 collisions (~3 s on 2 cores), so each radius is built on first use.
@@ -63,10 +59,9 @@ class ShellTables {
 
   /// The anisotropy the tables were made for.
   double g() const { return g_; }
-  /// Index of the largest table radius <= optical_radius, or -1 when below min_radius (at
-  /// least kShellSmallestRadius).
-  int pick(double optical_radius, double min_radius = kShellMinRadius) const {
-    if (!(optical_radius >= min_radius) || !(optical_radius >= kShellSmallestRadius)) return -1;
+  /// Index of the largest table radius <= optical_radius, or -1 when below kShellMinRadius.
+  int pick(double optical_radius) const {
+    if (!(optical_radius >= kShellMinRadius)) return -1;
     int k = 0;
     while (k + 1 < kShellRadii && radii_[std::size_t(k) + 1] <= optical_radius) ++k;
     return k;

@@ -312,11 +312,8 @@ TEST(SlabShellTracing, TablesAreSane) {
   const ShellTables& tables = ShellTables::for_g(0.4);
   EXPECT_EQ(&tables, &ShellTables::for_g(0.4));  // cached
   EXPECT_EQ(tables.pick(3.9), -1);
-  EXPECT_EQ(tables.pick(4.0), 2);
-  EXPECT_EQ(tables.pick(5.0), 2);
-  EXPECT_EQ(tables.pick(1.9, 0.0), -1);
-  EXPECT_EQ(tables.pick(2.0, 2.0), 0);
-  EXPECT_EQ(tables.pick(2.9, 2.0), 1);
+  EXPECT_EQ(tables.pick(4.0), 0);
+  EXPECT_EQ(tables.pick(5.0), 0);
   EXPECT_EQ(tables.pick(1e9), kShellRadii - 1);
   for (int k = 0; k < kShellRadii; ++k) {
     EXPECT_LE(tables.radius(k), tables.radius(std::min(k + 1, kShellRadii - 1)));
@@ -340,12 +337,10 @@ TEST(SlabShellTracing, TablesAreSane) {
     EXPECT_NEAR(uncollided, p0 * n, 5.0 * std::sqrt(n * p0 * (1.0 - p0)) + 1.0) << r;
     // Forward scattering (g > 0) leaves a memory of the start direction that fades with R.
     EXPECT_GT(mean_cos_exit, 0.0) << r;
-    EXPECT_LT(mean_cos_exit, r < kShellMinRadius ? 0.75 : 0.5) << r;
-    if (r < kShellMinRadius) continue;
+    EXPECT_LT(mean_cos_exit, 0.5) << r;
     // Diffusion: a walk from the centre needs about R^2 (1 - g) / 2 collisions to leave a
     // sphere of optical radius R (0.3 R^2 at g = 0.4); the walks are short enough at R = 4 for
-    // the exact count to sit ~40% above that, so a factor-2 band (below 4 the walks are not
-    // diffusive: 2.9 collisions at R = 2).
+    // the exact count to sit ~40% above that, so a factor-2 band.
     EXPECT_GT(tables.mean_collisions(k), 0.15 * r * r) << r;
     EXPECT_LT(tables.mean_collisions(k), 0.6 * r * r) << r;
   }

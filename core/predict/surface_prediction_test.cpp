@@ -1,7 +1,10 @@
 #include "core/predict/surface_prediction.h"
 
 #include <gtest/gtest.h>
+
 #include <tbb/global_control.h>
+#include <glm/common.hpp>
+#include <glm/vector_relational.hpp>
 
 #include <algorithm>
 #include <cmath>
@@ -318,10 +321,8 @@ TEST_F(SpherePrediction, ErrorFallsAsOneOverSqrtSpp) {
   EXPECT_LT(mean.x, 0.96);
 }
 
-// Big steps (shell tracing through the white core) must not change the prediction, in today's
-// walk nor in the fast one (smaller steps, rays that look ahead, reused clearances): the mean
-// over all samples per channel of each agrees with the plain walk's within 3 combined standard
-// errors,
+// Big steps (shell tracing through the white core) must not change the prediction: the mean
+// over all samples per channel with and without them agrees within 3 combined standard errors,
 // at enough paths that 3 standard errors is below 0.002. The noise is measured, not taken from
 // the per-sample estimate (biased low at few heavy-tailed paths): two runs per walk with other
 // seeds, whose difference at sample s, d_s, gives d_s^2 / 2 as an unbiased estimate of one
@@ -356,25 +357,60 @@ TEST(SurfacePrediction, BigStepsAgreeWithThePlainWalk) {
     out.counters += b.counters;
     return out;
   };
-  const WalkMean fast = run(Walk::Fast, 3, 5), today = run(Walk::Today, 7, 9),
-                 plain = run(Walk::Plain, 4, 6);
-  EXPECT_GT(today.counters.shell_steps, 0u);
+  const WalkMean big = run(Walk::Fast, 3, 5), plain = run(Walk::Plain, 4, 6);
+  EXPECT_GT(big.counters.shell_steps, 0u);
   EXPECT_EQ(plain.counters.shell_steps, 0u);
-  // The fast walk's smaller steps replace walked collisions (that is where its time goes).
-  EXPECT_GT(fast.counters.shell_steps, today.counters.shell_steps);
-  EXPECT_LT(fast.counters.collisions(), today.counters.collisions());
-  for (const auto& [name, walk] : {std::pair{"fast", &fast}, std::pair{"today's", &today}})
-    for (int c = 0; c < 3; ++c) {
-      const double combined = std::hypot(walk->stderr_of_mean[c], plain.stderr_of_mean[c]);
-      std::printf("[ info ] channel %d: %.5f with the %s walk, %.5f plain (combined se %.5f)\n", c,
-                  walk->mean[c], name, plain.mean[c], combined);
-      EXPECT_LT(3.0 * combined, 0.002) << name << ", channel " << c << ": too few paths to tell";
-      EXPECT_NEAR(walk->mean[c], plain.mean[c], 3.0 * combined) << name << ", channel " << c;
-    }
-  std::printf("[ info ] collisions %.3g fast (%llu steps), %.3g today's (%llu steps), %.3g plain\n",
-              double(fast.counters.collisions()), (unsigned long long)fast.counters.shell_steps,
-              double(today.counters.collisions()), (unsigned long long)today.counters.shell_steps,
+  for (int c = 0; c < 3; ++c) {
+    const double combined = std::hypot(big.stderr_of_mean[c], plain.stderr_of_mean[c]);
+    std::printf("[ info ] channel %d: %.5f with big steps, %.5f without (combined se %.5f)\n", c,
+                big.mean[c], plain.mean[c], combined);
+    EXPECT_LT(3.0 * combined, 0.002) << "channel " << c << ": too few paths to tell";
+    EXPECT_NEAR(big.mean[c], plain.mean[c], 3.0 * combined) << "channel " << c;
+  }
+  std::printf("[ info ] collisions %.3g with big steps (%llu steps), %.3g without\n",
+              double(big.counters.collisions()), (unsigned long long)big.counters.shell_steps,
               double(plain.counters.collisions()));
+}
+
+// The fast walk changes the cost, not the walk: its rays that look ahead, reused clearances and
+// prefetches draw no random number and take the same decisions, so with the same seed it walks
+// the same paths as the walk before it. Only rounding can part them (a ray cast from an earlier
+// point of the same line meets the boundary a few 1e-7 mm elsewhere, which may move a later
+// collision into the next voxel): nearly every sample must be the same to 1e-12, and the rest
+// must leave the all-sample means within a tenth of their standard error.
+TEST(SurfacePrediction, FastWalkWalksTheSamePaths) {
+  const PrinterProfile profile = j750();
+  Scene sphere = testing::make_icosphere(3.0, {0, 0, 0}, 4);
+  sphere.colors.assign(sphere.positions.size(), glm::vec3(0.8f, 0.3f, 0.2f));
+  Diagnostics diagnostics;
+  const JobState job = prepare_job(std::move(sphere), profile, testing::direct_settings(),
+                                   null_interrupter(), diagnostics);
+  const SurfacePrediction fast = predict(job, profile, 8, 11, Walk::Fast);
+  const SurfacePrediction before = predict(job, profile, 8, 11, Walk::Today);
+  ASSERT_EQ(fast.mean.size(), before.mean.size());
+  const double n = double(fast.mean.size());
+  size_t same = 0;
+  glm::dvec3 mean_fast(0.0), mean_before(0.0), variance(0.0);
+  for (size_t s = 0; s < fast.mean.size(); ++s) {
+    variance += before.stderr_of_mean[s] * before.stderr_of_mean[s] / (n * n);
+    same +=
+        glm::all(glm::lessThanEqual(glm::abs(fast.mean[s] - before.mean[s]), glm::dvec3(1e-12)));
+    mean_fast += fast.mean[s] / n;
+    mean_before += before.mean[s] / n;
+  }
+  std::printf(
+      "[ info ] %zu of %zu samples the same; all-sample means %.6f %.6f %.6f against "
+      "%.6f %.6f %.6f\n",
+      same, fast.mean.size(), mean_fast.x, mean_fast.y, mean_fast.z, mean_before.x, mean_before.y,
+      mean_before.z);
+  EXPECT_GE(double(same), 0.99 * n);
+  for (int c = 0; c < 3; ++c) {
+    std::printf("[ info ] channel %d: all-sample standard error %.6f\n", c, std::sqrt(variance[c]));
+    EXPECT_NEAR(mean_fast[c], mean_before[c], 0.1 * std::sqrt(variance[c])) << c;
+  }
+  EXPECT_GT(fast.counters.shell_steps, 0u);  // the prefetches had steps to serve
+  EXPECT_NEAR(double(fast.counters.shell_steps), double(before.counters.shell_steps),
+              1e-3 * double(before.counters.shell_steps));
 }
 
 }  // namespace

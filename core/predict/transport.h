@@ -154,8 +154,6 @@ struct WalkSettings {
   bool reuse_clearance = false;
   /// Prefetch the shell table entry a big step is likely to read (ShellTables::prefetch).
   bool prefetch_steps = false;
-  /// Smallest optical radius of a big step (shell_tracing.h).
-  double shell_min_radius = kShellMinRadius;
 };
 
 /// How a path ended.
@@ -313,12 +311,11 @@ PathExit trace_path(const Medium& medium, const Boundary& boundary, glm::dvec3 p
       bool located = false;
       while (here->shells != nullptr) {
         const double radius = medium.homogeneous_radius(position);
-        if (!(here->sigma_t * radius >= settings.shell_min_radius)) break;
+        if (!(here->sigma_t * radius >= kShellMinRadius)) break;
         // Past the ball's bound the step would be limited by the clearance: ask it then.
         double clear = settings.reuse_clearance ? known_clearance() : -1.0;
         if (!(clear >= radius)) clear = ask_clearance();
-        const int k =
-            here->shells->pick(here->sigma_t * std::min(radius, clear), settings.shell_min_radius);
+        const int k = here->shells->pick(here->sigma_t * std::min(radius, clear));
         if (k < 0) {
           reach = clear;
           exact = false;
