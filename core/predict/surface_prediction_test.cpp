@@ -34,6 +34,15 @@ struct PredictedPrint {
   SurfacePrediction prediction;
 };
 
+// A direct-mode sphere of one reddish colour (icosphere of 4 subdivisions).
+JobState reddish_sphere_job(double radius_mm, const PrinterProfile& profile) {
+  Scene sphere = testing::make_icosphere(radius_mm, {0, 0, 0}, 4);
+  sphere.colors.assign(sphere.positions.size(), glm::vec3(0.8f, 0.3f, 0.2f));
+  Diagnostics diagnostics;
+  return prepare_job(std::move(sphere), profile, testing::direct_settings(), null_interrupter(),
+                     diagnostics);
+}
+
 // Which walk: the engine (fast), big steps without the fast walk's speed-ups (today's), or every
 // collision walked (plain, the reference).
 enum class Walk { Fast, Today, Plain };
@@ -206,11 +215,7 @@ class SpherePrediction : public ::testing::Test {
  protected:
   void SetUp() override {
     profile = j750();
-    Scene sphere = testing::make_icosphere(1.5, {0, 0, 0}, 4);
-    sphere.colors.assign(sphere.positions.size(), glm::vec3(0.8f, 0.3f, 0.2f));
-    Diagnostics diagnostics;
-    job = prepare_job(std::move(sphere), profile, testing::direct_settings(), null_interrupter(),
-                      diagnostics);
+    job = reddish_sphere_job(1.5, profile);
   }
   PrinterProfile profile;
   JobState job;
@@ -331,11 +336,7 @@ TEST_F(SpherePrediction, ErrorFallsAsOneOverSqrtSpp) {
 // steps happen.
 TEST(SurfacePrediction, BigStepsAgreeWithThePlainWalk) {
   const PrinterProfile profile = j750();
-  Scene sphere = testing::make_icosphere(3.0, {0, 0, 0}, 4);
-  sphere.colors.assign(sphere.positions.size(), glm::vec3(0.8f, 0.3f, 0.2f));
-  Diagnostics diagnostics;
-  const JobState job = prepare_job(std::move(sphere), profile, testing::direct_settings(),
-                                   null_interrupter(), diagnostics);
+  const JobState job = reddish_sphere_job(3.0, profile);
   constexpr std::uint64_t kSpp = 32;
   struct WalkMean {
     glm::dvec3 mean{0.0}, stderr_of_mean{0.0};
@@ -380,11 +381,7 @@ TEST(SurfacePrediction, BigStepsAgreeWithThePlainWalk) {
 // must leave the all-sample means within a tenth of their standard error.
 TEST(SurfacePrediction, FastWalkWalksTheSamePaths) {
   const PrinterProfile profile = j750();
-  Scene sphere = testing::make_icosphere(3.0, {0, 0, 0}, 4);
-  sphere.colors.assign(sphere.positions.size(), glm::vec3(0.8f, 0.3f, 0.2f));
-  Diagnostics diagnostics;
-  const JobState job = prepare_job(std::move(sphere), profile, testing::direct_settings(),
-                                   null_interrupter(), diagnostics);
+  const JobState job = reddish_sphere_job(3.0, profile);
   const SurfacePrediction fast = predict(job, profile, 8, 11, Walk::Fast);
   const SurfacePrediction before = predict(job, profile, 8, 11, Walk::Today);
   ASSERT_EQ(fast.mean.size(), before.mean.size());
