@@ -65,8 +65,8 @@ class PrintBoundary {
 
 /// The walk of a whole-print prediction: the profile's index of refraction, and with `fast` the
 /// speed-ups that keep the answer (rays that look ahead, reused clearances, prefetched step
-/// tables; BENCHMARKS.md "Faster walk"). Without them: the
-/// walk the speed-ups are measured against.
+/// tables; BENCHMARKS.md "Faster walk"). Without them: the walk the speed-ups are measured
+/// against.
 inline WalkSettings prediction_walk_settings(const PrinterProfile& profile, bool fast) {
   WalkSettings walk;
   walk.eta_inside = profile.index_of_refraction;

@@ -72,21 +72,23 @@ class ShellTables {
   const ShellExit& entry(int k, std::uint64_t index) const {
     const std::size_t slot = std::size_t(k);
     if (!built_[slot].load(std::memory_order_acquire)) build(k);
-    return entries_[(slot << kShellEntryBits) | std::size_t(index & (kShellEntries - 1))];
+    return entries_[entry_slot(k, index)];
   }
   /// Asks the cache for entry(k, index) of a built table ahead of its use: the tables are MBs
   /// and a step reads one entry at random, so without this the read waits on memory.
   void prefetch(int k, std::uint64_t index) const {
-    const std::size_t slot = std::size_t(k);
-    if (built_[slot].load(std::memory_order_relaxed))
-      __builtin_prefetch(
-          &entries_[(slot << kShellEntryBits) | std::size_t(index & (kShellEntries - 1))]);
+    if (built_[std::size_t(k)].load(std::memory_order_relaxed))
+      __builtin_prefetch(&entries_[entry_slot(k, index)]);
   }
   /// Mean collisions per step of table k (for benchmarks and tests).
   double mean_collisions(int k) const;
 
  private:
-  void build(int k) const;  // once per radius, whichever thread comes first
+  void build(int k) const;
+  // Where entry(k, index) lies in entries_.
+  static std::size_t entry_slot(int k, std::uint64_t index) {
+    return (std::size_t(k) << kShellEntryBits) | std::size_t(index & (kShellEntries - 1));
+  }  // once per radius, whichever thread comes first
 
   double g_;
   std::array<double, kShellRadii> radii_{};
