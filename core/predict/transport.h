@@ -29,6 +29,7 @@
 #include <concepts>
 #include <cstdint>
 #include <limits>
+#include <utility>
 
 #include <glm/geometric.hpp>
 #include <glm/vec3.hpp>
@@ -156,6 +157,24 @@ struct WalkSettings {
   bool prefetch_steps = false;
 };
 
+/// What the walk tells an observer as it goes (the seam pbrt-v4's SampleT_maj gives its
+/// integrators): every real collision, with the medium there, before its albedo weights the
+/// path; every big step, with the ball's centre and the collisions it stood for. The prediction
+/// observes nothing (NullWalkObserver's calls compile away); the albedo gradient of the volume
+/// optimizer (core/optimize/) records which voxel each collision hit, so both run this one walk.
+template <class O>
+concept WalkObserver = requires(O& o, const glm::dvec3& p, const ScatteringCoefficients& c,
+                                std::uint64_t collisions) {
+  o.real_collision(p, c);
+  o.big_step(p, c, collisions);
+};
+
+/// The observer that observes nothing.
+struct NullWalkObserver {
+  void real_collision(const glm::dvec3&, const ScatteringCoefficients&) {}
+  void big_step(const glm::dvec3&, const ScatteringCoefficients&, std::uint64_t) {}
+};
+
 /// How a path ended.
 struct PathExit {
   double weight = 0.0;        ///< contribution: the weight it left with (0 when it ended inside)
@@ -169,10 +188,12 @@ struct PathExit {
 /// boundary it reflects with the Fresnel probability F (total internal reflection: F = 1) and
 /// otherwise leaves; because leaving is chosen with probability 1 - F, an exit contributes its
 /// weight, which is "radiance 1 times the Fresnel transmittance" in expectation.
-template <TransportMedium Medium, TransportBoundary Boundary>
+/// `observer` hears of every real collision and big step (WalkObserver).
+template <TransportMedium Medium, TransportBoundary Boundary,
+          WalkObserver Observer = NullWalkObserver>
 PathExit trace_path(const Medium& medium, const Boundary& boundary, glm::dvec3 position,
                     glm::dvec3 direction, double weight, const WalkSettings& settings, PathRng& rng,
-                    TransportCounters& counters) {
+                    TransportCounters& counters, Observer&& observer = Observer{}) {
   const double majorant = medium.majorant();
   // A vacuum (or perfectly clear medium) has no collision ever: flights are infinite.
   const bool vacuum = !(majorant > 0.0);
@@ -283,6 +304,7 @@ PathExit trace_path(const Medium& medium, const Boundary& boundary, glm::dvec3 p
     }
     ++counters.real_collisions;
     straight = false;
+    observer.real_collision(position, c);
     weight *= c.albedo;
     if (settings.prefetch_steps && last_step >= 0 && c.shells != nullptr)
       // The entry a big step from here would read, if it used the last step's table: its index
@@ -324,6 +346,7 @@ PathExit trace_path(const Medium& medium, const Boundary& boundary, glm::dvec3 p
           break;
         }
         const ShellExit& step = here->shells->entry(k, rng.next_u64() >> 11);
+        observer.big_step(position, *here, step.collisions);
         last_step = k;
         ++counters.shell_steps;
         counters.shell_collisions += step.collisions;
@@ -361,13 +384,15 @@ PathExit trace_path(const Medium& medium, const Boundary& boundary, glm::dvec3 p
 /// The sensor of DESIGN section 4: a path that starts on the boundary at `point` (outward unit
 /// normal `normal`), enters along -normal with weight = Fresnel transmittance at normal
 /// incidence, and walks. Its exit weight is this sample's contribution under light from all
-/// around; its face says which part of the boundary it left by.
-template <TransportMedium Medium, TransportBoundary Boundary>
+/// around; its face says which part of the boundary it left by. `observer` as for trace_path.
+template <TransportMedium Medium, TransportBoundary Boundary,
+          WalkObserver Observer = NullWalkObserver>
 PathExit trace_sensor_path(const Medium& medium, const Boundary& boundary, const glm::dvec3& point,
                            const glm::dvec3& normal, const WalkSettings& settings, PathRng& rng,
-                           TransportCounters& counters) {
+                           TransportCounters& counters, Observer&& observer = Observer{}) {
   const double weight = fresnel_transmittance(1.0, settings.eta_inside);
-  return trace_path(medium, boundary, point, -normal, weight, settings, rng, counters);
+  return trace_path(medium, boundary, point, -normal, weight, settings, rng, counters,
+                    std::forward<Observer>(observer));
 }
 
 }  // namespace unscatter
