@@ -33,7 +33,8 @@ add_executable(unscatter main.cpp command_common.cpp print_command.cpp predict_c
                          profiles_command.cpp calibrate_command.cpp slab_command.cpp
                          demo_model_command.cpp chart_command.cpp evaluate_command.cpp
                          cli_progress.cpp driver_loader.cpp demo_model.cpp prediction_report.cpp
-                         tray_file.cpp calibration_chart_command.cpp scale_out.cpp)
+                         tray_file.cpp calibration_chart_command.cpp scale_out.cpp
+                         volume_study_command.cpp)
 unscatter_target(unscatter)
 target_link_libraries(unscatter PRIVATE unscatter_host unscatter_abi unscatter_driver
                                         unscatter_calibration unscatter_formats unscatter_core

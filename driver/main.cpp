@@ -7,6 +7,7 @@
 
 #include "core/common/error.h"
 #include "driver/calibrate_command.h"
+#include "driver/volume_study_command.h"
 #include "driver/calibration_chart_command.h"
 #include "driver/chart_command.h"
 #include "driver/command_common.h"
@@ -56,6 +57,8 @@ int run_command(int argc, char** argv, const unscatter::ScaleOut& scale_out) {
   CLI::App* chart = add_chart_command(app, chart_args);
   EvaluateArgs evaluate_args;
   CLI::App* evaluate = add_evaluate_command(app, evaluate_args);
+  VolumeStudyArgs volume_study_args;
+  CLI::App* volume_study = add_volume_study_command(app, volume_study_args);
 
   try {
     app.parse(argc, argv);
@@ -79,6 +82,7 @@ int run_command(int argc, char** argv, const unscatter::ScaleOut& scale_out) {
     if (chart->parsed()) return run_chart(chart_args);
     if (calibration_chart->parsed()) return run_calibration_chart(calibration_chart_args);
     if (evaluate->parsed()) return run_evaluate(evaluate_args);
+    if (volume_study->parsed()) return run_volume_study_command(volume_study_args);
   } catch (const Error& e) {
     std::fprintf(scale_out.error_stream(), "unscatter%s: error: %s\n",
                  rank_label(scale_out).c_str(), e.what());

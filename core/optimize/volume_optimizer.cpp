@@ -181,7 +181,8 @@ VolumeOptimization optimize_volume(
   AlbedoVolume x = std::move(start);
   auto predict_started = Clock::now();
   TestBedPrediction p = predict_test_bed(bed, x, evaluation, interrupter);
-  double predict_seconds = seconds_since(predict_started);
+  result.start_seconds = seconds_since(predict_started);
+  double predict_seconds = 0.0;
   Residuals res = residuals(targets, p.appearance, options.metric);
   result.start_rms = rms_of(res.cost, sensors, options.metric);
   double mu = -1.0;  // set from J J^T at the first iteration

@@ -74,8 +74,9 @@ struct VolumeOptimization {
   AlbedoVolume volume;
   /// The independent final prediction (final_spp, final_seed), without Jacobian.
   TestBedPrediction prediction;
-  double rms = 0.0;        ///< of `prediction`
-  double start_rms = 0.0;  ///< of the start, on the optimizer's own evaluation
+  double rms = 0.0;            ///< of `prediction`
+  double start_rms = 0.0;      ///< of the start, on the optimizer's own evaluation
+  double start_seconds = 0.0;  ///< that evaluation's
   std::vector<VolumeIteration> iterations;
   bool converged = false;  ///< stopped by the tolerance or by rejections, not the cap
   double seconds = 0.0;
