@@ -345,7 +345,7 @@ std::vector<VolumeStudyResult> run_volume_study(const PrinterProfile& profile,
     o.final_seed = options.seed + 0x5eed;
     const VolumeOptimization optimum = optimize_volume(
         bed, initial_volume(bed, options.start, curve, options.seed), o,
-        [&](const VolumeIteration& it, const AlbedoVolume&) {
+        [&](const VolumeIteration& it, const AlbedoVolume&, const TestBedPrediction&) {
           log << "  iteration " << it.iteration << ": rms " << format(it.rms) << " ("
               << format(it.seconds, 2) << " s: predict " << format(it.predict_seconds, 2)
               << ", solve " << format(it.solve_seconds, 2) << "; " << it.rejected << " rejected, "

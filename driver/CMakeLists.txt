@@ -34,7 +34,7 @@ add_executable(unscatter main.cpp command_common.cpp print_command.cpp predict_c
                          demo_model_command.cpp chart_command.cpp evaluate_command.cpp
                          cli_progress.cpp driver_loader.cpp demo_model.cpp prediction_report.cpp
                          tray_file.cpp calibration_chart_command.cpp scale_out.cpp
-                         volume_study_command.cpp)
+                         volume_study_command.cpp pair_gamut_command.cpp)
 unscatter_target(unscatter)
 target_link_libraries(unscatter PRIVATE unscatter_host unscatter_abi unscatter_driver
                                         unscatter_calibration unscatter_formats unscatter_core

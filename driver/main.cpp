@@ -7,17 +7,18 @@
 
 #include "core/common/error.h"
 #include "driver/calibrate_command.h"
-#include "driver/volume_study_command.h"
 #include "driver/calibration_chart_command.h"
 #include "driver/chart_command.h"
 #include "driver/command_common.h"
 #include "driver/demo_model_command.h"
 #include "driver/evaluate_command.h"
+#include "driver/pair_gamut_command.h"
 #include "driver/predict_command.h"
 #include "driver/print_command.h"
 #include "driver/profiles_command.h"
 #include "driver/scale_out.h"
 #include "driver/slab_command.h"
+#include "driver/volume_study_command.h"
 
 namespace {
 
@@ -59,6 +60,8 @@ int run_command(int argc, char** argv, const unscatter::ScaleOut& scale_out) {
   CLI::App* evaluate = add_evaluate_command(app, evaluate_args);
   VolumeStudyArgs volume_study_args;
   CLI::App* volume_study = add_volume_study_command(app, volume_study_args);
+  PairGamutArgs pair_gamut_args;
+  CLI::App* pair_gamut = add_pair_gamut_command(app, pair_gamut_args);
 
   try {
     app.parse(argc, argv);
@@ -83,6 +86,7 @@ int run_command(int argc, char** argv, const unscatter::ScaleOut& scale_out) {
     if (calibration_chart->parsed()) return run_calibration_chart(calibration_chart_args);
     if (evaluate->parsed()) return run_evaluate(evaluate_args);
     if (volume_study->parsed()) return run_volume_study_command(volume_study_args);
+    if (pair_gamut->parsed()) return run_pair_gamut_command(pair_gamut_args);
   } catch (const Error& e) {
     std::fprintf(scale_out.error_stream(), "unscatter%s: error: %s\n",
                  rank_label(scale_out).c_str(), e.what());

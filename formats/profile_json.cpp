@@ -18,6 +18,7 @@
 #include "formats/cmykw_table_io.h"
 #include "formats/gamut_io.h"
 #include "formats/halftone_coverage_io.h"
+#include "formats/pair_gamut_io.h"
 #include "formats/reflectance_curve_io.h"
 #include "formats/text_fields.h"
 
@@ -854,6 +855,23 @@ PrinterProfile build_profile(const std::vector<Layer>& chain, const Validator& v
           p.reflectance_curve.emplace_back(rows.albedo[i], rows.reflectance[i]);
       } catch (const std::exception& e) {
         fail(layer.path, "calibration.reflectance_curve", e.what());
+      }
+      break;
+    }
+    // The pair gamut of thin walls: from the nearest layer that names one (it depends on the
+    // materials, not on the table).
+    for (const Layer& layer : chain) {
+      const auto calibration = layer.doc.find("calibration");
+      if (calibration == layer.doc.end() || !calibration->is_object()) continue;
+      const auto pairs = calibration->find("pair_gamut");
+      if (pairs == calibration->end()) continue;
+      if (!pairs->is_string()) fail(layer.path, "calibration.pair_gamut", "expected a file name");
+      fs::path file = pairs->get<std::string>();
+      if (file.is_relative()) file = layer.path.parent_path() / file;
+      try {
+        p.pair_gamut = read_pair_gamut_tsv(file);
+      } catch (const std::exception& e) {
+        fail(layer.path, "calibration.pair_gamut", e.what());
       }
       break;
     }

@@ -155,10 +155,10 @@ std::vector<double> absorption_by_layer(const SlabTestBed& bed, const AlbedoVolu
   return layers;
 }
 
-VolumeOptimization optimize_volume(
-    const SlabTestBed& bed, AlbedoVolume start, const VolumeOptimizerOptions& options,
-    const std::function<void(const VolumeIteration&, const AlbedoVolume&)>& on_iteration,
-    Interrupter& interrupter) {
+VolumeOptimization optimize_volume(const SlabTestBed& bed, AlbedoVolume start,
+                                   const VolumeOptimizerOptions& options,
+                                   const VolumeIterationCallback& on_iteration,
+                                   Interrupter& interrupter) {
   const auto started = Clock::now();
   bed.validate();
   if (options.max_iterations < 1) throw Error("volume optimizer: iterations must be >= 1");
@@ -167,8 +167,34 @@ VolumeOptimization optimize_volume(
   if (start.size() != size_t(bed.voxels()))
     throw Error("volume optimizer: the start has " + std::to_string(start.size()) +
                 " voxels, the bed " + std::to_string(bed.voxels()));
-  const double lo = options.min_albedo, hi = 1.0;
-  for (glm::dvec3& a : start) a = glm::clamp(a, glm::dvec3(lo), glm::dvec3(hi));
+  // The variables: albedos, or (with a curve) appearances u with albedo = R^-1(white * u).
+  const ReflectanceCurve* curve = options.curve;
+  const double white = bed.white_reflectance;
+  auto albedo_of = [&](double u) {
+    return curve ? std::max(options.min_albedo, curve->inverse(std::clamp(u, 0.0, 1.0) * white))
+                 : u;
+  };
+  // d albedo / d u, by central differences of the inverse (finite where R' vanishes at 0).
+  auto albedo_slope = [&](double u) {
+    if (!curve) return 1.0;
+    const double h = 1e-3;
+    const double up = std::min(1.0, u + h), down = std::max(0.0, u - h);
+    return (albedo_of(up) - albedo_of(down)) / (up - down);
+  };
+  const double lo = curve ? (*curve)(options.min_albedo) / white : options.min_albedo;
+  const double hi = 1.0;
+  for (glm::dvec3& a : start) {
+    a = glm::clamp(a, glm::dvec3(options.min_albedo), glm::dvec3(1.0));
+    if (curve)
+      for (int c = 0; c < 3; ++c) a[c] = std::clamp((*curve)(a[c]) / white, lo, hi);
+  }
+  auto albedos = [&](const AlbedoVolume& variables) {
+    AlbedoVolume volume = variables;
+    if (curve)
+      for (glm::dvec3& a : volume)
+        for (int c = 0; c < 3; ++c) a[c] = albedo_of(a[c]);
+    return volume;
+  };
 
   const std::vector<glm::dvec3> targets = bed.targets();
   const size_t sensors = targets.size();
@@ -180,11 +206,12 @@ VolumeOptimization optimize_volume(
   VolumeOptimization result;
   AlbedoVolume x = std::move(start);
   auto predict_started = Clock::now();
-  TestBedPrediction p = predict_test_bed(bed, x, evaluation, interrupter);
+  TestBedPrediction p = predict_test_bed(bed, albedos(x), evaluation, interrupter);
   result.start_seconds = seconds_since(predict_started);
   double predict_seconds = 0.0;
   Residuals res = residuals(targets, p.appearance, options.metric);
   result.start_rms = rms_of(res.cost, sensors, options.metric);
+  result.start_appearance = p.appearance;
   double mu = -1.0;  // set from J J^T at the first iteration
 
   std::array<std::vector<double>, 3> masked;
@@ -200,12 +227,18 @@ VolumeOptimization optimize_volume(
       for (size_t s = 0; s < sensors; ++s)
         q[s] = glm::dot(glm::dvec3(res.m[s][0][c], res.m[s][1][c], res.m[s][2][c]),
                         glm::dvec3(res.r[3 * s], res.r[3 * s + 1], res.r[3 * s + 2]));
-      const std::vector<double>& jac = p.jacobian[size_t(c)];
+      // The Jacobian in the variables: d appearance / d albedo times d albedo / d variable.
       std::vector<double>& jm = masked[size_t(c)];
-      jm = jac;
+      jm = p.jacobian[size_t(c)];
+      if (curve) {
+        std::vector<double> slope(voxels);
+        for (size_t v = 0; v < voxels; ++v) slope[v] = albedo_slope(x[v][c]);
+        for (size_t s = 0; s < sensors; ++s)
+          for (size_t v = 0; v < voxels; ++v) jm[s * voxels + v] *= slope[v];
+      }
       std::vector<double> gradient(voxels, 0.0);
       for (size_t s = 0; s < sensors; ++s)
-        for (size_t v = 0; v < voxels; ++v) gradient[v] += q[s] * jac[s * voxels + v];
+        for (size_t v = 0; v < voxels; ++v) gradient[v] += q[s] * jm[s * voxels + v];
       for (size_t v = 0; v < voxels; ++v) {
         const double a = x[v][c];
         if ((a <= lo && gradient[v] > 0.0) || (a >= hi && gradient[v] < 0.0)) {
@@ -277,7 +310,7 @@ VolumeOptimization optimize_volume(
       }
       record.solve_seconds += seconds_since(solve_started);
       predict_started = Clock::now();
-      trial_p = predict_test_bed(bed, trial, evaluation, interrupter);
+      trial_p = predict_test_bed(bed, albedos(trial), evaluation, interrupter);
       predict_seconds += seconds_since(predict_started);
       trial_res = residuals(targets, trial_p.appearance, options.metric);
       if (trial_res.cost < res.cost) {
@@ -303,7 +336,7 @@ VolumeOptimization optimize_volume(
     record.rms = rms_of(res.cost, sensors, options.metric);
     record.seconds = seconds_since(iteration_started);
     result.iterations.push_back(record);
-    if (on_iteration) on_iteration(record, x);
+    if (on_iteration) on_iteration(record, albedos(x), p);
     if (decrease < options.tolerance) {
       result.converged = true;
       break;
@@ -314,9 +347,9 @@ VolumeOptimization optimize_volume(
   final_options.gradient = false;
   final_options.seed = options.final_seed;
   if (options.final_spp > 0) final_options.spp = options.final_spp;
-  result.prediction = predict_test_bed(bed, x, final_options, interrupter);
+  result.volume = albedos(x);
+  result.prediction = predict_test_bed(bed, result.volume, final_options, interrupter);
   result.rms = volume_rms(bed, result.prediction.appearance, options.metric);
-  result.volume = std::move(x);
   result.seconds = seconds_since(started);
   return result;
 }

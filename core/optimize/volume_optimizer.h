@@ -39,6 +39,11 @@ enum class VolumeStart {
 /// How the optimizer runs.
 struct VolumeOptimizerOptions {
   VolumeMetric metric = VolumeMetric::LinearRgb;
+  /// With a curve, the variables are appearances u in [0, 1], albedo = R^-1(white_reflectance
+  /// * u) (the paper's inverse albedo mapping): a thick slab's appearance is then u itself, and
+  /// the cost is far nearer quadratic than in the albedo, whose effect is steep near 1 and flat
+  /// below 0.5. Without one (null), the albedos themselves. The curve must outlive the call.
+  const ReflectanceCurve* curve = nullptr;
   int max_iterations = 30;
   /// Paths, seed and threads of every evaluation (its `gradient` is set as needed).
   TestBedOptions prediction;
@@ -74,9 +79,10 @@ struct VolumeOptimization {
   AlbedoVolume volume;
   /// The independent final prediction (final_spp, final_seed), without Jacobian.
   TestBedPrediction prediction;
-  double rms = 0.0;            ///< of `prediction`
-  double start_rms = 0.0;      ///< of the start, on the optimizer's own evaluation
-  double start_seconds = 0.0;  ///< that evaluation's
+  double rms = 0.0;                          ///< of `prediction`
+  double start_rms = 0.0;                    ///< of the start, on the optimizer's own evaluation
+  double start_seconds = 0.0;                ///< that evaluation's
+  std::vector<glm::dvec3> start_appearance;  ///< that evaluation's appearance per sensor
   std::vector<VolumeIteration> iterations;
   bool converged = false;  ///< stopped by the tolerance or by rejections, not the cap
   double seconds = 0.0;
@@ -95,13 +101,17 @@ AlbedoVolume initial_volume(const SlabTestBed& bed, VolumeStart start,
 double volume_rms(const SlabTestBed& bed, const std::vector<glm::dvec3>& appearance,
                   VolumeMetric metric);
 
+/// Hears of an accepted iterate: what the iteration did, the albedos and their evaluation.
+using VolumeIterationCallback =
+    std::function<void(const VolumeIteration&, const AlbedoVolume&, const TestBedPrediction&)>;
+
 /// Optimizes from `start` (clamped into the box). `on_iteration` hears of every iteration;
 /// `interrupter` gets stage "test bed" per evaluation, and CancelledError ends the run (the
 /// caller may keep the last iterate it heard of). Deterministic whatever the thread count.
-VolumeOptimization optimize_volume(
-    const SlabTestBed& bed, AlbedoVolume start, const VolumeOptimizerOptions& options = {},
-    const std::function<void(const VolumeIteration&, const AlbedoVolume&)>& on_iteration = {},
-    Interrupter& interrupter = null_interrupter());
+VolumeOptimization optimize_volume(const SlabTestBed& bed, AlbedoVolume start,
+                                   const VolumeOptimizerOptions& options = {},
+                                   const VolumeIterationCallback& on_iteration = {},
+                                   Interrupter& interrupter = null_interrupter());
 
 /// Mean absorption (1 - albedo, over channels and voxels) of each depth layer, front first: where
 /// the optimizer put its absorbers.

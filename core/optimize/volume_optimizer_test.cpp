@@ -50,7 +50,7 @@ TEST(VolumeOptimizer, BeatsTheHeuristicAndKeepsAbsorbersNearTheSurface) {
   options.max_iterations = 15;
   const VolumeOptimization optimum = optimize_volume(
       bed, initial_volume(bed, VolumeStart::ExtrudedTarget, curve), options,
-      [](const VolumeIteration& it, const AlbedoVolume&) {
+      [](const VolumeIteration& it, const AlbedoVolume&, const TestBedPrediction&) {
         std::printf("iteration %d: rms %.4f mu %.3g rejected %d free %d %.2f s\n", it.iteration,
                     it.rms, it.damping, it.rejected, it.free_variables, it.seconds);
       });

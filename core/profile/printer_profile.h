@@ -9,6 +9,8 @@
 
 #include <glm/vec3.hpp>
 
+#include "core/gamut/pair_gamut.h"
+
 namespace unscatter {
 
 /// What a material is for in the colour mixture.
@@ -105,6 +107,8 @@ struct PrinterProfile {
   /// The gamut calibration computed from the mixtures (calibration.gamut); empty for profiles
   /// calibrated before it was stored, whose gamut is computed when a job needs it.
   GamutBoundary gamut;
+  /// The pair gamut of thin walls (calibration.pair_gamut); empty when the profile has none.
+  PairGamut pair_gamut;
   /// The halftone-aware correction the table and gamut were built with
   /// (calibration.halftone_coverage); empty: the linear mixture model.
   HalftoneCoverage coverage;

@@ -30,6 +30,8 @@ add_library(unscatter_fuzz_io STATIC
   ${PROJECT_SOURCE_DIR}/formats/profile_bundle.cpp
   ${PROJECT_SOURCE_DIR}/formats/cmykw_table_io.cpp
   ${PROJECT_SOURCE_DIR}/formats/gamut_io.cpp
+  ${PROJECT_SOURCE_DIR}/formats/pair_gamut_io.cpp
+  ${PROJECT_SOURCE_DIR}/core/gamut/pair_gamut.cpp
   ${PROJECT_SOURCE_DIR}/formats/halftone_coverage_io.cpp
   ${PROJECT_SOURCE_DIR}/formats/measured_patches_io.cpp
   ${PROJECT_SOURCE_DIR}/formats/reflectance_curve_io.cpp

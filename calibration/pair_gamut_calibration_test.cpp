@@ -1,0 +1,126 @@
+#include "calibration/pair_gamut_calibration.h"
+
+#include <filesystem>
+#include <sstream>
+
+#include <gtest/gtest.h>
+
+#include "calibration/volume_study.h"
+#include "core/common/error.h"
+#include "core/optimize/volume_optimizer.h"
+#include "formats/pair_gamut_io.h"
+#include "tests/test_support.h"
+
+namespace unscatter {
+namespace {
+namespace fs = std::filesystem;
+
+class StageCounter : public Interrupter {
+ public:
+  explicit StageCounter(int stop_after = -1) : stop_after_(stop_after) {}
+  void start(const char*) override { ++started_; }
+  bool wasInterrupted(int) override { return stop_after_ >= 0 && started_ > stop_after_; }
+
+ private:
+  int stop_after_, started_ = 0;
+};
+
+PairGamutOptions reduced() {
+  PairGamutOptions o;
+  o.thickness_mm = {0.25, 3.0};
+  o.pair_limit = 27;  // black against every other colour, white included
+  o.layers = 8;
+  o.spp = 128;
+  o.iterations = 6;
+  return o;
+}
+
+TEST(PairGamut, PairsAreEveryTwoDistinctColours) {
+  const auto pairs = pair_gamut_pairs({0.0, 0.5, 1.0});
+  EXPECT_EQ(pairs.size(), 351u);
+  for (const auto& [a, b] : pairs) EXPECT_NE(a, b);
+}
+
+TEST(PairGamut, ReducedHullsShrinkAsTheWallThins) {
+  const fs::path out = fs::path(::testing::TempDir()) / "pair_gamut_reduced.tsv";
+  fs::remove(out);
+  std::ostringstream log;
+  const PairGamut gamut =
+      compute_pair_gamut(testing::shipped_profile("j750"), reduced(), out, "test", log);
+  ASSERT_EQ(gamut.thickness_mm.size(), 2u);
+  for (int c = 0; c < 3; ++c)
+    EXPECT_LT(gamut.max_difference(0, c), gamut.max_difference(1, c)) << "channel " << c;
+  const PairGamut stored = read_pair_gamut_tsv(out);
+  EXPECT_EQ(stored.hulls[1][2], gamut.hulls[1][2]);
+  EXPECT_FALSE(fs::exists(checkpoint_folder(out)));
+}
+
+TEST(PairGamut, StopsAndResumesPerThickness) {
+  const PrinterProfile profile = testing::shipped_profile("j750");
+  const fs::path out = fs::path(::testing::TempDir()) / "pair_gamut_resume.tsv";
+  fs::remove(out);
+  fs::remove_all(checkpoint_folder(out));
+  PairGamutOptions options = reduced();
+  options.pair_limit = 3;
+  options.spp = 32;
+  options.iterations = 2;
+  std::ostringstream log;
+  const PairGamut whole = compute_pair_gamut(profile, options, out, "", log);
+  fs::remove(out);
+  StageCounter stop(1);  // stops in the second thickness
+  EXPECT_THROW(compute_pair_gamut(profile, options, out, "", log, stop), CancelledError);
+  EXPECT_FALSE(fs::exists(out));
+  EXPECT_TRUE(fs::exists(checkpoint_folder(out) / "thickness_0.tsv"));
+  PairGamutOptions other = options;
+  other.resume = true;
+  other.spp = 40;
+  EXPECT_THROW(compute_pair_gamut(profile, other, out, "", log), Error);
+  options.resume = true;
+  std::ostringstream resumed;
+  const PairGamut again = compute_pair_gamut(profile, options, out, "", resumed);
+  EXPECT_NE(resumed.str().find("0.25 mm: done before, kept"), std::string::npos) << resumed.str();
+  for (size_t t = 0; t < 2; ++t)
+    for (int c = 0; c < 3; ++c) EXPECT_EQ(again.hulls[t][size_t(c)], whole.hulls[t][size_t(c)]);
+}
+
+TEST(PairGamut, DepthProfileAgainstTheFullVolume) {
+  // The pair gamut optimizes depth profiles (one edge-padded column). Measured here on a 1 mm
+  // wall, front white, back (0.5, 0, 0.5):
+  //  - the profile's optimum does not depend on the start (white, random, extruded target all
+  //    end at 0.1906), so the hull points are the profile's optimum, not an accident of the start;
+  //  - a 4 x 4 bed started from that profile in every column keeps it as a feasible point and
+  //    only improves on it: it reaches 0.157 (lateral structure beside the edge padding helps),
+  //    so depth profiles give a conservative pair gamut. Asserted: never worse than the profile
+  //    (tolerance 0.01, the final predictions' noise), and the starts agree within 0.005.
+  const PrinterProfile profile = testing::shipped_profile("j750");
+  const ReflectanceCurve curve = study_curve(profile);
+  const VolumeStudyCase wall{"pair", TestBedSides::TwoSided, 1.0, VolumeMetric::LinearRgb};
+  auto bed_of = [&](int roi) {
+    SlabTestBed bed = study_test_bed(profile, wall, 4, 8);
+    bed.roi = roi;
+    bed.front_target.assign(size_t(roi * roi), glm::dvec3(1.0));
+    bed.back_target.assign(size_t(roi * roi), glm::dvec3(0.5, 0.0, 0.5));
+    return bed;
+  };
+  VolumeOptimizerOptions o = pair_gamut_optimizer_options(PairGamutOptions{}, curve);
+  o.max_iterations = 40;
+  o.prediction.spp = 2048;
+  o.final_spp = 8192;
+  const SlabTestBed column = bed_of(1);
+  std::vector<VolumeOptimization> runs;
+  for (VolumeStart start : {VolumeStart::ExtrudedTarget, VolumeStart::White, VolumeStart::Random})
+    runs.push_back(optimize_volume(column, initial_volume(column, start, curve, 3), o));
+  for (const VolumeOptimization& run : runs) EXPECT_NEAR(run.rms, runs[0].rms, 0.005);
+
+  const SlabTestBed block = bed_of(4);
+  AlbedoVolume start(size_t(block.voxels()));
+  for (size_t v = 0; v < start.size(); ++v) start[v] = runs[0].volume[v / 16];  // its layer
+  o.prediction.spp = 128;  // the same paths per face
+  o.final_spp = 512;
+  const VolumeOptimization full = optimize_volume(block, start, o);
+  std::printf("depth profile %.4f, full volume from it %.4f\n", runs[0].rms, full.rms);
+  EXPECT_LT(full.rms, runs[0].rms + 0.01);
+}
+
+}  // namespace
+}  // namespace unscatter
