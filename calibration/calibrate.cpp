@@ -184,6 +184,16 @@ std::string compact_number_arrays(const std::string& text) {
 
 }  // namespace
 
+void write_profile_document(const fs::path& path, const nlohmann::ordered_json& doc) {
+  const std::string text = compact_number_arrays(doc.dump(2)) + "\n";
+  write_atomically(path, [&](const fs::path& temporary) {
+    std::ofstream out(temporary, std::ios::binary);
+    out << text;
+    out.flush();
+    if (!out) throw OutputError(temporary.string() + ": write failed");
+  });
+}
+
 const char* reflectance_model_name(ReflectanceModel model) {
   return model == ReflectanceModel::MonteCarlo ? "monte-carlo" : "elek2017-eq4";
 }
@@ -629,13 +639,7 @@ CalibrationResult calibrate(const CalibrateOptions& options, Interrupter& interr
     }
     c["fit_relative_sd"] = sd;
   }
-  const std::string text = compact_number_arrays(doc.dump(2)) + "\n";
-  write_atomically(result.profile_path, [&](const fs::path& path) {
-    std::ofstream out(path, std::ios::binary);
-    out << text;
-    out.flush();
-    if (!out) throw OutputError(path.string() + ": write failed");
-  });
+  write_profile_document(result.profile_path, doc);
 
   // The written profile must load for printing, table and all; a failure here names the key.
   load_profile(result.profile_path, dirs, ProfileUse::Print);

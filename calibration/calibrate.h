@@ -23,6 +23,7 @@
 #include <vector>
 
 #include <glm/vec3.hpp>
+#include <nlohmann/json_fwd.hpp>
 
 #include "calibration/halftone_calibration.h"
 #include "calibration/material_fit.h"
@@ -142,5 +143,9 @@ CalibrationResult calibrate(const CalibrateOptions& options,
 /// errors propagate as exceptions, for the host to report like those of any other command.
 int calibrate_command(const CalibrateOptions& options, std::ostream& log,
                       Interrupter& interrupter = null_interrupter());
+
+/// Writes a profile document the way calibrate writes profiles (two-space JSON, number arrays
+/// on one line), through a temporary and a rename; throws OutputError.
+void write_profile_document(const std::filesystem::path& path, const nlohmann::ordered_json& doc);
 
 }  // namespace unscatter

@@ -7,12 +7,15 @@
 
 #include <nlohmann/json.hpp>
 
+#include "calibration/calibrate.h"
 #include "calibration/volume_study.h"
 #include "core/common/error.h"
 #include "core/common/parallel_waves.h"
 #include "core/optimize/volume_optimizer.h"
 #include "formats/atomic_output.h"
 #include "formats/pair_gamut_io.h"
+#include "formats/profile_bundle.h"
+#include "formats/profile_json.h"
 
 namespace unscatter {
 namespace fs = std::filesystem;
@@ -171,6 +174,29 @@ PairGamut compute_pair_gamut(const PrinterProfile& profile, const PairGamutOptio
   std::error_code ec;
   fs::remove_all(folder, ec);
   return gamut;
+}
+
+void register_pair_gamut(const fs::path& profile_json, const fs::path& table,
+                         const std::string& command, std::uint64_t seed) {
+  nlohmann::ordered_json doc;
+  {
+    std::ifstream in(profile_json);
+    if (!in) throw InputError(profile_json.string() + ": cannot open the profile");
+    try {
+      doc = nlohmann::ordered_json::parse(in);
+    } catch (const std::exception& e) {
+      throw InputError(profile_json.string() + ": " + e.what());
+    }
+  }
+  if (!doc.is_object()) throw InputError(profile_json.string() + ": not a profile object");
+  const fs::path folder = fs::absolute(profile_json).parent_path();
+  doc["calibration"]["pair_gamut"] =
+      fs::absolute(table).lexically_relative(folder).generic_string();
+  doc["calibration"]["pair_gamut_command"] = command;
+  doc["calibration"]["pair_gamut_seed"] = seed;
+  write_profile_document(profile_json, doc);
+  const auto dirs = default_profile_dirs();
+  (void)load_profile(profile_json, dirs);
 }
 
 }  // namespace unscatter

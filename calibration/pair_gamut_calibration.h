@@ -53,4 +53,12 @@ PairGamut compute_pair_gamut(const PrinterProfile& profile, const PairGamutOptio
                              const std::filesystem::path& out, const std::string& comment,
                              std::ostream& log, Interrupter& interrupter = null_interrupter());
 
+/// Names the pair gamut file `table` in the profile JSON `profile_json` (calibration.pair_gamut,
+/// relative to the profile's folder), with the command and seed that made it
+/// (calibration.pair_gamut_command, pair_gamut_seed); rewrites the profile atomically and
+/// checks it loads. Throws InputError when the profile does not parse, OutputError.
+void register_pair_gamut(const std::filesystem::path& profile_json,
+                         const std::filesystem::path& table, const std::string& command,
+                         std::uint64_t seed);
+
 }  // namespace unscatter

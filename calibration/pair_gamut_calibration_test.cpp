@@ -55,6 +55,24 @@ TEST(PairGamut, ReducedHullsShrinkAsTheWallThins) {
   EXPECT_FALSE(fs::exists(checkpoint_folder(out)));
 }
 
+TEST(PairGamut, ShippedProfileHullsShrinkAsTheWallThins) {
+  // The reference profile's table (driver/profiles/j750.data/pair_gamut.tsv), made by the
+  // command its calibration records: a 0.25 mm wall holds less difference than a 3 mm one in
+  // every channel.
+  const PrinterProfile profile = testing::shipped_profile("j750");
+  const PairGamut& gamut = profile.pair_gamut;
+  ASSERT_EQ(gamut.thickness_mm.size(), 10u);
+  EXPECT_EQ(gamut.thickness_mm.front(), 0.25);
+  EXPECT_EQ(gamut.thickness_mm.back(), 3.0);
+  for (int c = 0; c < 3; ++c)
+    EXPECT_LT(gamut.max_difference(0, c), gamut.max_difference(9, c)) << "channel " << c;
+  const std::string json =
+      testing::read_file(testing::source_dir() / "driver" / "profiles" / "j750.json");
+  EXPECT_NE(json.find("\"pair_gamut\": \"j750.data/pair_gamut.tsv\""), std::string::npos);
+  EXPECT_NE(json.find("unscatter pair-gamut --profile j750"), std::string::npos);
+  EXPECT_NE(json.find("\"pair_gamut_seed\": 0"), std::string::npos);
+}
+
 TEST(PairGamut, StopsAndResumesPerThickness) {
   const PrinterProfile profile = testing::shipped_profile("j750");
   const fs::path out = fs::path(::testing::TempDir()) / "pair_gamut_resume.tsv";

@@ -51,8 +51,8 @@ TEST(VolumeStudy, ReducedStudyShowsThePapersFindings) {
   const fs::path out = fs::path(::testing::TempDir()) / "volume_study_reduced";
   fs::remove_all(out);
   VolumeStudyOptions options = reduced(out);
-  options.cases = {"one-sided-10mm", "two-sided-0.5mm-rgb", "two-sided-1mm-rgb",
-                   "two-sided-2.5mm-rgb"};
+  options.cases = {"one-sided-10mm", "one-sided-10mm-lab", "two-sided-0.5mm-rgb",
+                   "two-sided-1mm-rgb", "two-sided-2.5mm-rgb"};
   std::ostringstream log;
   const std::vector<VolumeStudyResult> results =
       run_volume_study(testing::shipped_profile("j750"), options, log);
@@ -62,6 +62,10 @@ TEST(VolumeStudy, ReducedStudyShowsThePapersFindings) {
   EXPECT_LT(one.rms_optimizer, one.rms_heuristic);
   // Paper §3.1 finding 2: absorbers nearer the surface than deeper.
   EXPECT_GT(one.near_surface_absorption, 0.6);
+  // And in CIE76 (finding 3: the metric changes the solution, not the trend).
+  const VolumeStudyResult& lab = find(results, "one-sided-10mm-lab");
+  EXPECT_LT(lab.rms_optimizer, lab.rms_heuristic);
+  EXPECT_GT(lab.near_surface_absorption, 0.6);
   const VolumeStudyResult& thin = find(results, "two-sided-0.5mm-rgb");
   const VolumeStudyResult& mid = find(results, "two-sided-1mm-rgb");
   const VolumeStudyResult& thick = find(results, "two-sided-2.5mm-rgb");
@@ -75,7 +79,7 @@ TEST(VolumeStudy, ReducedStudyShowsThePapersFindings) {
   // The report: study.json in the shape the issue gives, the images it names.
   std::ifstream in(out / "study.json");
   const nlohmann::json study = nlohmann::json::parse(in);
-  ASSERT_EQ(study.at("cases").size(), 4u);
+  ASSERT_EQ(study.at("cases").size(), 5u);
   for (const auto& c : study.at("cases"))
     for (const char* key : {"name", "rms_optimizer", "rms_heuristic", "iterations", "seconds"})
       EXPECT_TRUE(c.contains(key)) << key;

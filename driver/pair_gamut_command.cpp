@@ -40,6 +40,9 @@ CLI::App* add_pair_gamut_command(CLI::App& app, PairGamutArgs& args) {
   command->add_option("--seed", o.seed, "Random seed")->capture_default_str();
   command->add_flag("--reduced", args.reduced,
                     "The small version the tests run: 0.25, 1 and 3 mm, 27 pairs, 128 paths");
+  command->add_option("--register", args.register_in,
+                      "Name the written table in this profile JSON (calibration.pair_gamut), "
+                      "with the command and seed");
   command->add_flag("--resume", o.resume, "Continue a stopped run from its finished thicknesses");
   command->add_option("--threads", args.threads, "Worker threads (0: all cores)")
       ->capture_default_str()
@@ -80,17 +83,23 @@ int run_pair_gamut_command(const PairGamutArgs& args) {
     comment << (i ? "," : "") << options.thickness_mm[i];
   comment << " --pairs " << options.pair_limit << " --layers " << options.layers << " --spp "
           << options.spp << " --iterations " << options.iterations << " --seed " << options.seed;
+  if (!args.register_in.empty()) comment << " --register " << args.register_in;
   const auto limit = limit_threads(args.threads);
   CliProgress progress(args.quiet);
   CancellableProgress interrupter(progress);
   cancel_on_sigint();
   try {
-    std::ostringstream log;
     const PairGamut gamut =
         compute_pair_gamut(profile, options, args.out, comment.str(), std::cerr, interrupter);
     progress.clear_line();
     std::cerr << "pair gamut: " << gamut.thickness_mm.size() << " thicknesses written to "
               << args.out << "\n";
+    if (!args.register_in.empty()) {
+      std::string command = comment.str();
+      command = command.substr(command.find('\n') + 1);
+      register_pair_gamut(args.register_in, args.out, command, options.seed);
+      std::cerr << "pair gamut: named in " << args.register_in << "\n";
+    }
   } catch (const CancelledError&) {
     progress.clear_line();
     std::fprintf(stderr,

@@ -16,7 +16,8 @@ struct PairGamutArgs {
   PairGamutOptions options;
   std::string profile = "j750";
   std::string out;
-  std::string thickness;  ///< --thickness-mm, comma-separated (empty: the default ten)
+  std::string thickness;    ///< --thickness-mm, comma-separated (empty: the default ten)
+  std::string register_in;  ///< --register: the profile JSON that is to name the table
   bool reduced = false;
   int threads = 0;
   bool quiet = false;

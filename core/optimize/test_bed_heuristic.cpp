@@ -73,7 +73,9 @@ HeuristicResult run_test_bed_heuristic(const SlabTestBed& bed, const Reflectance
   const PlanarColumns columns = test_bed_planar_columns(bed, k);
   const std::vector<glm::dvec3> targets = bed.targets();
   std::vector<glm::vec3> float_targets(targets.begin(), targets.end());
-  SolutionValues values = initialize_solution(k, float_targets, options.shell_depth_mm);
+  // The extrusion reaches at least the first layer (the surface voxel, as on a print).
+  SolutionValues values = initialize_solution(
+      k, float_targets, std::max(options.shell_depth_mm, 0.5 * k.layer_mm + 1e-9));
   TestBedOptions prediction = options.prediction;
   prediction.gradient = false;
 

@@ -24,7 +24,8 @@ struct HeuristicOptions {
   HeuristicUpdate update = HeuristicUpdate::Algorithm1;
   int iterations = 12;  ///< updates (each after one prediction)
   RefineParameters parameters;
-  double shell_depth_mm = 0.1;  ///< the start: targets extruded this deep into white (§5.5)
+  /// The start: targets extruded this deep into white (§5.5), and at least into the first layer.
+  double shell_depth_mm = 0.1;
   TestBedOptions prediction;    ///< paths and seed of every prediction (no gradient)
   std::uint64_t final_spp = 0;  ///< the independent final prediction (0: prediction.spp)
   std::uint64_t final_seed = 0x5eed;

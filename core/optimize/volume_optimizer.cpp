@@ -216,6 +216,7 @@ VolumeOptimization optimize_volume(const SlabTestBed& bed, AlbedoVolume start,
 
   std::array<std::vector<double>, 3> masked;
   std::array<std::vector<double>, 3> gram;
+  std::array<std::vector<size_t>, 3> free_columns;
   for (int iteration = 1; iteration <= options.max_iterations; ++iteration) {
     const auto iteration_started = Clock::now();
     VolumeIteration record;
@@ -227,7 +228,8 @@ VolumeOptimization optimize_volume(const SlabTestBed& bed, AlbedoVolume start,
       for (size_t s = 0; s < sensors; ++s)
         q[s] = glm::dot(glm::dvec3(res.m[s][0][c], res.m[s][1][c], res.m[s][2][c]),
                         glm::dvec3(res.r[3 * s], res.r[3 * s + 1], res.r[3 * s + 2]));
-      // The Jacobian in the variables: d appearance / d albedo times d albedo / d variable.
+      // The Jacobian in the variables: d appearance / d albedo times d albedo / d variable;
+      // `masked` then keeps the free columns of it only.
       std::vector<double>& jm = masked[size_t(c)];
       jm = p.jacobian[size_t(c)];
       if (curve) {
@@ -239,25 +241,30 @@ VolumeOptimization optimize_volume(const SlabTestBed& bed, AlbedoVolume start,
       std::vector<double> gradient(voxels, 0.0);
       for (size_t s = 0; s < sensors; ++s)
         for (size_t v = 0; v < voxels; ++v) gradient[v] += q[s] * jm[s * voxels + v];
+      std::vector<size_t>& free = free_columns[size_t(c)];
+      free.clear();
       for (size_t v = 0; v < voxels; ++v) {
         const double a = x[v][c];
-        if ((a <= lo && gradient[v] > 0.0) || (a >= hi && gradient[v] < 0.0)) {
-          for (size_t s = 0; s < sensors; ++s) jm[s * voxels + v] = 0.0;
-        } else {
-          ++record.free_variables;
-        }
+        if (!((a <= lo && gradient[v] > 0.0) || (a >= hi && gradient[v] < 0.0))) free.push_back(v);
       }
+      record.free_variables += int(free.size());
+      // The free columns only (late on most variables sit at a bound): J_F, sensors x |F|.
+      const size_t f = free.size();
+      std::vector<double> compact(sensors * f);
+      for (size_t s = 0; s < sensors; ++s)
+        for (size_t i = 0; i < f; ++i) compact[s * f + i] = jm[s * voxels + free[i]];
+      jm = std::move(compact);
       // Gram matrix J_F J_F^T of the channel.
       std::vector<double>& G = gram[size_t(c)];
       G.assign(sensors * sensors, 0.0);
       tbb::parallel_for(tbb::blocked_range<size_t>(0, sensors, 4),
                         [&](const tbb::blocked_range<size_t>& range) {
                           for (size_t s = range.begin(); s != range.end(); ++s) {
-                            const double* a = &jm[s * voxels];
+                            const double* a = &jm[s * f];
                             for (size_t t = 0; t <= s; ++t) {
-                              const double* b = &jm[t * voxels];
+                              const double* b = &jm[t * f];
                               double sum = 0.0;
-                              for (size_t v = 0; v < voxels; ++v) sum += a[v] * b[v];
+                              for (size_t i = 0; i < f; ++i) sum += a[i] * b[i];
                               G[s * sensors + t] = sum;
                             }
                           }
@@ -288,10 +295,24 @@ VolumeOptimization optimize_volume(const SlabTestBed& bed, AlbedoVolume start,
     Residuals trial_res;
     for (int attempt = 0; attempt <= options.max_rejections; ++attempt) {
       solve_started = Clock::now();
-      std::vector<double> damped = A;
-      for (size_t i = 0; i < n; ++i) damped[i * n + i] += mu;
       std::vector<double> y = res.r;
-      if (!cholesky_solve(damped, y, n)) {
+      bool solved = true;
+      if (options.metric == VolumeMetric::LinearRgb) {
+        // M = I: A is block diagonal by channel, three systems of one row per sensor.
+        for (int c = 0; c < 3 && solved; ++c) {
+          std::vector<double> damped = gram[size_t(c)];
+          for (size_t i = 0; i < sensors; ++i) damped[i * sensors + i] += mu;
+          std::vector<double> yc(sensors);
+          for (size_t s = 0; s < sensors; ++s) yc[s] = res.r[3 * s + size_t(c)];
+          solved = cholesky_solve(damped, yc, sensors);
+          for (size_t s = 0; s < sensors; ++s) y[3 * s + size_t(c)] = yc[s];
+        }
+      } else {
+        std::vector<double> damped = A;
+        for (size_t i = 0; i < n; ++i) damped[i * n + i] += mu;
+        solved = cholesky_solve(damped, y, n);
+      }
+      if (!solved) {
         mu *= 4.0;
         ++record.rejected;
         continue;
@@ -303,10 +324,13 @@ VolumeOptimization optimize_volume(const SlabTestBed& bed, AlbedoVolume start,
           z[s] = res.m[s][0][c] * y[3 * s] + res.m[s][1][c] * y[3 * s + 1] +
                  res.m[s][2][c] * y[3 * s + 2];
         const std::vector<double>& jm = masked[size_t(c)];
-        std::vector<double> step(voxels, 0.0);
+        const std::vector<size_t>& free = free_columns[size_t(c)];
+        const size_t f = free.size();
+        std::vector<double> step(f, 0.0);
         for (size_t s = 0; s < sensors; ++s)
-          for (size_t v = 0; v < voxels; ++v) step[v] -= z[s] * jm[s * voxels + v];
-        for (size_t v = 0; v < voxels; ++v) trial[v][c] = std::clamp(x[v][c] + step[v], lo, hi);
+          for (size_t i = 0; i < f; ++i) step[i] -= z[s] * jm[s * f + i];
+        for (size_t i = 0; i < f; ++i)
+          trial[free[i]][c] = std::clamp(x[free[i]][c] + step[i], lo, hi);
       }
       record.solve_seconds += seconds_since(solve_started);
       predict_started = Clock::now();
