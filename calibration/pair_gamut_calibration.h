@@ -7,7 +7,8 @@
 // run optimizes a depth profile only, on the test bed reduced to one voxel column (its edge
 // padding makes that column the whole layer: a laterally infinite layered slab, traced by the
 // same walk and gradient; PairGamut.DepthProfileAgreesWithTheFullVolume checks it against a
-// 4 x 4 bed). Work is checkpointed per thickness in OUT.checkpoint/, so a stopped run resumes.
+// periodic 4 x 4 bed). Work is checkpointed per thickness in OUT.checkpoint/, so a stopped run
+// resumes.
 #include <cstdint>
 #include <filesystem>
 #include <iosfwd>

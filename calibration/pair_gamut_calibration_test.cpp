@@ -101,15 +101,19 @@ TEST(PairGamut, StopsAndResumesPerThickness) {
     for (int c = 0; c < 3; ++c) EXPECT_EQ(again.hulls[t][size_t(c)], whole.hulls[t][size_t(c)]);
 }
 
-TEST(PairGamut, DepthProfileAgainstTheFullVolume) {
-  // The pair gamut optimizes depth profiles (one edge-padded column). Measured here on a 1 mm
-  // wall, front white, back (0.5, 0, 0.5):
+TEST(PairGamut, DepthProfileAgreesWithTheFullVolume) {
+  // The pair gamut optimizes depth profiles (one column: a laterally uniform wall). Measured on
+  // a 1 mm wall, front white, back (0.5, 0, 0.5):
   //  - the profile's optimum does not depend on the start (white, random, extruded target all
-  //    end at 0.1906), so the hull points are the profile's optimum, not an accident of the start;
-  //  - a 4 x 4 bed started from that profile in every column keeps it as a feasible point and
-  //    only improves on it: it reaches 0.157 (lateral structure beside the edge padding helps),
-  //    so depth profiles give a conservative pair gamut. Asserted: never worse than the profile
-  //    (tolerance 0.01, the final predictions' noise), and the starts agree within 0.005.
+  //    end at 0.1906): the hull points are the profile's optimum, not an accident of the start;
+  //  - a 4 x 4 periodic bed (a laterally infinite wall free to take any lateral structure of
+  //    that period) started from the profile finds nothing better: 0.1946, within the final
+  //    predictions' noise. So the optimum is laterally uniform, as DESIGN section 4 assumes;
+  //  - with edge padding instead, the 4 x 4 bed improves to 0.157: its region of interest is a
+  //    finite patch, and the optimizer uses the padding beside it. That is the finite bed's
+  //    artefact, not a better wall, so the check runs periodic.
+  // Asserted: starts within 0.005, the periodic full volume within 0.01 of the profile, and
+  // its faces within 0.02 (several standard errors of the final 512-path sensors' mean).
   const PrinterProfile profile = testing::shipped_profile("j750");
   const ReflectanceCurve curve = study_curve(profile);
   const VolumeStudyCase wall{"pair", TestBedSides::TwoSided, 1.0, VolumeMetric::LinearRgb};
@@ -130,14 +134,23 @@ TEST(PairGamut, DepthProfileAgainstTheFullVolume) {
     runs.push_back(optimize_volume(column, initial_volume(column, start, curve, 3), o));
   for (const VolumeOptimization& run : runs) EXPECT_NEAR(run.rms, runs[0].rms, 0.005);
 
-  const SlabTestBed block = bed_of(4);
-  AlbedoVolume start(size_t(block.voxels()));
-  for (size_t v = 0; v < start.size(); ++v) start[v] = runs[0].volume[v / 16];  // its layer
   o.prediction.spp = 128;  // the same paths per face
   o.final_spp = 512;
+  SlabTestBed block = bed_of(4);
+  block.edges = TestBedEdges::Periodic;
+  AlbedoVolume start(size_t(block.voxels()));
+  for (size_t v = 0; v < start.size(); ++v) start[v] = runs[0].volume[v / 16];  // its layer
   const VolumeOptimization full = optimize_volume(block, start, o);
-  std::printf("depth profile %.4f, full volume from it %.4f\n", runs[0].rms, full.rms);
-  EXPECT_LT(full.rms, runs[0].rms + 0.01);
+  std::printf("depth profile %.4f, periodic full volume from it %.4f\n", runs[0].rms, full.rms);
+  EXPECT_NEAR(full.rms, runs[0].rms, 0.01);
+  for (int side = 0; side < 2; ++side) {
+    glm::dvec3 face(0.0);
+    for (size_t s = 0; s < 16; ++s)
+      face += full.prediction.appearance[size_t(side) * 16 + s] / 16.0;
+    for (int c = 0; c < 3; ++c)
+      EXPECT_NEAR(face[c], runs[0].prediction.appearance[size_t(side)][c], 0.02)
+          << "side " << side << " channel " << c;
+  }
 }
 
 }  // namespace

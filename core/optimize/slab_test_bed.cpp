@@ -21,6 +21,7 @@ class TestBedMedium {
   TestBedMedium(const SlabTestBed& bed, const AlbedoVolume& volume, int channel)
       : roi_(bed.roi),
         layers_(bed.layers),
+        periodic_(bed.edges == TestBedEdges::Periodic),
         inv_pitch_(1.0 / bed.pitch_mm),
         inv_layer_(1.0 / bed.layer_mm()),
         depth_(bed.depth_mm()),
@@ -35,10 +36,16 @@ class TestBedMedium {
   /// The voxel variable whose albedo rules p (-1 in the bulk).
   int voxel_index(const glm::dvec3& p) const {
     if (p.z < -depth_) return -1;
-    const int x = std::clamp(int(std::floor(p.x * inv_pitch_)), 0, roi_ - 1);
-    const int y = std::clamp(int(std::floor(p.y * inv_pitch_)), 0, roi_ - 1);
+    const int x = lateral(int(std::floor(p.x * inv_pitch_)));
+    const int y = lateral(int(std::floor(p.y * inv_pitch_)));
     const int z = std::clamp(int(-p.z * inv_layer_), 0, layers_ - 1);
     return (z * roi_ + y) * roi_ + x;
+  }
+  /// The region's column of lateral voxel index i (Repeat: the nearest edge; Periodic: i mod
+  /// roi).
+  int lateral(int i) const {
+    if (periodic_) return ((i % roi_) + roi_) % roi_;
+    return std::clamp(i, 0, roi_ - 1);
   }
   const ScatteringCoefficients& coefficients(const glm::dvec3& p) const {
     const int v = voxel_index(p);
@@ -52,6 +59,7 @@ class TestBedMedium {
 
  private:
   int roi_, layers_;
+  bool periodic_;
   double inv_pitch_, inv_layer_, depth_, sigma_t_;
   std::vector<ScatteringCoefficients> voxels_;
   ScatteringCoefficients bulk_;

@@ -34,6 +34,12 @@ enum class TestBedSides {
   TwoSided,  ///< front and back; the optimized layers fill the slab
 };
 
+/// What lies beside the region of interest.
+enum class TestBedEdges {
+  Repeat,    ///< edge padding: the nearest edge voxel's column (paper §3.1)
+  Periodic,  ///< the region repeated: a laterally infinite periodic structure
+};
+
 /// The test bed's geometry, materials and targets.
 struct SlabTestBed {
   double thickness_mm = 10.0;      ///< the slab, face to face (0.25 to 10 mm)
@@ -44,6 +50,7 @@ struct SlabTestBed {
   /// two-sided: ignored, the layers span the whole slab.
   double optimized_depth_mm = 32 * 25.4 / 300.0;
   TestBedSides sides = TestBedSides::OneSided;
+  TestBedEdges edges = TestBedEdges::Repeat;
   glm::dvec3 sigma_t{6.0, 9.0, 24.0};  ///< extinction per channel [1/mm], the white's
   double g = 0.4;                      ///< Henyey-Greenstein anisotropy
   double index_of_refraction = 1.5;
