@@ -14,7 +14,10 @@ CLI::App* add_chart_command(CLI::App& app, ChartArgs& args) {
       "chart",
       "Write a test chart (line pairs, edges, ColorChecker) as FILE.glb plus FILE.chart.json "
       "describing where each feature is");
-  chart->add_option("kind", args.kind, "slab (a box, the chart on top) or sphere (20 mm)")
+  chart
+      ->add_option("kind", args.kind,
+                   "slab (a box, the chart on top), sphere (20 mm) or two-sided (a slab with "
+                   "another image on its bottom face)")
       ->required();
   chart->add_option("--out", args.out, "The .glb to write (FILE.chart.json goes beside it)")
       ->required();
@@ -36,9 +39,9 @@ int run_chart(const ChartArgs& args) {
   const ChartModel model = build_chart(spec);
   write_chart(model, glb);
   std::ostringstream what;
-  if (spec.kind == ChartKind::Slab)
-    what << "slab " << spec.extent_mm << " x " << spec.extent_mm << " x " << spec.thickness_mm
-         << " mm";
+  if (spec.kind != ChartKind::Sphere)
+    what << chart_kind_name(spec.kind) << " " << spec.extent_mm << " x " << spec.extent_mm << " x "
+         << spec.thickness_mm << " mm";
   else
     what << "sphere " << kChartSphereDiameterMm << " mm, chart extent " << spec.extent_mm << " mm";
   what << ", " << model.mesh.indices.size() / 3 << " triangles, " << model.features.size()

@@ -28,6 +28,8 @@ constexpr int kChartTexels = int(kChartSizeMm) * kChartTexelsPerMm;  // 800 a si
 // White rows below the chart for the faces that show no chart: one texture, one material.
 constexpr int kWhiteRows = 8;
 constexpr int kTextureHeight = kChartTexels + kWhiteRows;
+// Two-sided: the back image below the white rows.
+constexpr int kTwoSidedTextureHeight = kTextureHeight + kChartTexels;
 
 // 256 x 128 facets: a flat facet departs from the 10 mm sphere by about 0.0015 mm, well under
 // the 0.01 mm a chart may be off.
@@ -44,15 +46,16 @@ std::string number(double value) {
   return text.str();
 }
 
-/// Texture coordinate of the chart point (x, z) [mm] (glTF convention, v grows with z).
-glm::vec2 chart_uv(double x, double z) {
+/// Texture coordinate of the chart point (x, z) [mm] (glTF convention, v grows with z) in a
+/// texture `height` texels high whose image starts at row `first_row`.
+glm::vec2 chart_uv(double x, double z, int height = kTextureHeight, int first_row = 0) {
   return glm::vec2(float((x + kHalfChart) / kChartSizeMm),
-                   float((z + kHalfChart) * kChartTexelsPerMm / kTextureHeight));
+                   float((first_row + (z + kHalfChart) * kChartTexelsPerMm) / height));
 }
 
 /// The middle of the white rows: its bilinear neighbours are all white.
-glm::vec2 white_uv() {
-  return glm::vec2(0.5f, float((kChartTexels + kWhiteRows / 2.0) / kTextureHeight));
+glm::vec2 white_uv(int height = kTextureHeight) {
+  return glm::vec2(0.5f, float((kChartTexels + kWhiteRows / 2.0) / height));
 }
 
 /// The colour of feature `f` at the chart point (x, z) inside its rectangle.
@@ -77,15 +80,11 @@ int texel_border(double mm) {
   return int(std::lround((mm + kHalfChart) * kChartTexelsPerMm));
 }
 
-/// The chart texture with only the central extent x extent mm drawn (white elsewhere).
-RgbImage chart_texture(double extent_mm) {
-  RgbImage image;
-  image.width = kChartTexels;
-  image.height = kTextureHeight;
-  image.pixels.assign(size_t(image.width) * size_t(image.height) * 3, 255);
-  image.pixels_per_metre_x = image.pixels_per_metre_y = uint32_t(kChartTexelsPerMm) * 1000u;
+/// Draws the central extent x extent mm of `layout` into `image` from row `first_row`.
+void draw_layout(RgbImage& image, const std::vector<ChartFeature>& layout, double extent_mm,
+                 int first_row) {
   const double half = extent_mm / 2.0;
-  for (const ChartFeature& f : chart_layout()) {
+  for (const ChartFeature& f : layout) {
     // Texel centres decide, so colours never straddle a texel and the crop cuts between
     // texels the same way the slab's outline does.
     for (int row = texel_border(f.rect_mm[1]); row < texel_border(f.rect_mm[3]); ++row) {
@@ -95,11 +94,24 @@ RgbImage chart_texture(double extent_mm) {
         const double x = -kHalfChart + (column + 0.5) / kChartTexelsPerMm;
         if (std::abs(x) > half) continue;
         const Srgb colour = feature_colour(f, x, z);
-        uint8_t* p = &image.pixels[(size_t(row) * size_t(image.width) + size_t(column)) * 3];
+        uint8_t* p =
+            &image.pixels[(size_t(first_row + row) * size_t(image.width) + size_t(column)) * 3];
         std::copy(colour.begin(), colour.end(), p);
       }
     }
   }
+}
+
+/// The chart texture with only the central extent x extent mm drawn (white elsewhere); for a
+/// two-sided chart the back image follows the white rows.
+RgbImage chart_texture(double extent_mm, bool two_sided) {
+  RgbImage image;
+  image.width = kChartTexels;
+  image.height = two_sided ? kTwoSidedTextureHeight : kTextureHeight;
+  image.pixels.assign(size_t(image.width) * size_t(image.height) * 3, 255);
+  image.pixels_per_metre_x = image.pixels_per_metre_y = uint32_t(kChartTexelsPerMm) * 1000u;
+  draw_layout(image, chart_layout(), extent_mm, 0);
+  if (two_sided) draw_layout(image, chart_back_layout(), extent_mm, kTextureHeight);
   return image;
 }
 
@@ -121,15 +133,22 @@ void add_quad(GlbMesh& mesh, const std::array<glm::dvec3, 4>& corners, const glm
 
 /// The slab x, z in [-half, half], y in [0, thickness]: its top shows the chart, the rest white.
 /// Each face has its own four vertices (flat normals, own UVs); the corners coincide exactly.
-void add_slab(GlbMesh& mesh, double half, double thickness) {
+/// Two-sided: the bottom shows the back image.
+void add_slab(GlbMesh& mesh, double half, double thickness, bool two_sided) {
   const double h = half, t = thickness;
+  const int height = two_sided ? kTwoSidedTextureHeight : kTextureHeight;
   std::array<glm::vec2, 4> top_uv;
   const std::array<glm::dvec3, 4> top = {{{-h, t, -h}, {h, t, -h}, {h, t, h}, {-h, t, h}}};
-  for (size_t k = 0; k < 4; ++k) top_uv[k] = chart_uv(top[k].x, top[k].z);
+  for (size_t k = 0; k < 4; ++k) top_uv[k] = chart_uv(top[k].x, top[k].z, height);
   add_quad(mesh, top, {0, 1, 0}, top_uv);
-  const glm::vec2 w = white_uv();
+  const glm::vec2 w = white_uv(height);
   const std::array<glm::vec2, 4> white = {w, w, w, w};
-  add_quad(mesh, {{{-h, 0, -h}, {h, 0, -h}, {h, 0, h}, {-h, 0, h}}}, {0, -1, 0}, white);
+  const std::array<glm::dvec3, 4> bottom = {{{-h, 0, -h}, {h, 0, -h}, {h, 0, h}, {-h, 0, h}}};
+  std::array<glm::vec2, 4> bottom_uv = white;
+  if (two_sided)
+    for (size_t k = 0; k < 4; ++k)
+      bottom_uv[k] = chart_uv(bottom[k].x, bottom[k].z, height, kTextureHeight);
+  add_quad(mesh, bottom, {0, -1, 0}, bottom_uv);
   add_quad(mesh, {{{h, 0, -h}, {h, t, -h}, {h, t, h}, {h, 0, h}}}, {1, 0, 0}, white);
   add_quad(mesh, {{{-h, 0, -h}, {-h, t, -h}, {-h, t, h}, {-h, 0, h}}}, {-1, 0, 0}, white);
   add_quad(mesh, {{{-h, 0, h}, {h, 0, h}, {h, t, h}, {-h, t, h}}}, {0, 0, 1}, white);
@@ -216,6 +235,7 @@ Json srgb_json(const Srgb& c) {
 Json feature_json(const ChartFeature& f) {
   Json j;
   j["id"] = f.id;
+  if (f.face == ChartFace::Bottom) j["face"] = "bottom";
   const std::string axis(1, f.orientation);
   switch (f.kind) {
     case ChartFeatureKind::LinePairs:
@@ -269,8 +289,10 @@ ChartSpec chart_spec(const std::string& kind, double extent_mm, double thickness
     spec.kind = ChartKind::Slab;
   else if (kind == "sphere")
     spec.kind = ChartKind::Sphere;
+  else if (kind == "two-sided")
+    spec.kind = ChartKind::TwoSided;
   else
-    throw InputError("chart: '" + kind + "' is not a chart (expected slab or sphere)");
+    throw InputError("chart: '" + kind + "' is not a chart (expected slab, sphere or two-sided)");
   // Written so that NaN fails too.
   if (!(extent_mm > 0.0 && extent_mm <= kChartSizeMm))
     throw InputError("chart: --extent-mm " + number(extent_mm) + " is outside (0, " +
@@ -284,7 +306,33 @@ ChartSpec chart_spec(const std::string& kind, double extent_mm, double thickness
 }
 
 const char* chart_kind_name(ChartKind kind) {
-  return kind == ChartKind::Slab ? "slab" : "sphere";
+  switch (kind) {
+    case ChartKind::Slab:
+      return "slab";
+    case ChartKind::Sphere:
+      return "sphere";
+    case ChartKind::TwoSided:
+      return "two-sided";
+  }
+  return "?";
+}
+
+std::vector<ChartFeature> chart_back_layout() {
+  std::vector<ChartFeature> back = chart_layout();
+  for (ChartFeature& f : back) {
+    f.id = "back_" + f.id;
+    f.rect_mm = {f.rect_mm[1], f.rect_mm[0], f.rect_mm[3], f.rect_mm[2]};
+    f.orientation = f.orientation == 'x' ? 'z' : 'x';
+    if (f.kind == ChartFeatureKind::Patch) {
+      f.patch = 25 - f.patch;
+      const ColorCheckerPatch& p = colorchecker_patches()[size_t(f.patch - 1)];
+      char index[4];
+      std::snprintf(index, sizeof index, "%02d", p.index);
+      f.id = std::string("back_colorchecker_") + index + "_" + id_part(p.name);
+    }
+    f.face = ChartFace::Bottom;
+  }
+  return back;
 }
 
 std::vector<ChartFeature> chart_layout() {
@@ -344,15 +392,19 @@ ChartModel build_chart(const ChartSpec& spec) {
   ChartModel model;
   model.spec = spec;
   model.mesh.name = std::string("unscatter chart ") + chart_kind_name(spec.kind);
-  model.mesh.texture = chart_texture(spec.extent_mm);
+  const bool two_sided = spec.kind == ChartKind::TwoSided;
+  model.mesh.texture = chart_texture(spec.extent_mm, two_sided);
   const double half = spec.extent_mm / 2.0;
-  if (spec.kind == ChartKind::Slab)
-    add_slab(model.mesh, half, spec.thickness_mm);
-  else
+  if (spec.kind == ChartKind::Sphere)
     add_sphere(model.mesh);
-  for (const ChartFeature& f : chart_layout())
+  else
+    add_slab(model.mesh, half, spec.thickness_mm, two_sided);
+  std::vector<ChartFeature> layout = chart_layout();
+  if (two_sided)
+    for (const ChartFeature& f : chart_back_layout()) layout.push_back(f);
+  for (const ChartFeature& f : layout)
     if (inside_crop(f, half) &&
-        (spec.kind == ChartKind::Slab || inside_disc(f, kChartSphereDiameterMm / 2.0)))
+        (spec.kind != ChartKind::Sphere || inside_disc(f, kChartSphereDiameterMm / 2.0)))
       model.features.push_back(f);
   return model;
 }
@@ -361,7 +413,7 @@ nlohmann::ordered_json chart_description(const ChartModel& model, const std::str
   const ChartSpec& spec = model.spec;
   const double half = spec.extent_mm / 2.0;
   const double r = kChartSphereDiameterMm / 2.0;
-  const bool slab = spec.kind == ChartKind::Slab;
+  const bool slab = spec.kind != ChartKind::Sphere;
   Json j;
   j["format"] = "unscatter-chart/1";
   j["chart"] = chart_kind_name(spec.kind);
@@ -385,6 +437,10 @@ nlohmann::ordered_json chart_description(const ChartModel& model, const std::str
   }
   j["top_y_mm"] = slab ? spec.thickness_mm : 2 * r;
   j["projection"] = "top";
+  if (spec.kind == ChartKind::TwoSided)
+    j["bottom"] =
+        "the back image on the bottom face (y = 0), features with face \"bottom\": "
+        "rect_mm in the same (x, z) frame, so seen from below (-y) it is mirrored in x";
   j["texture"] = {{"width", model.mesh.texture.width},
                   {"height", model.mesh.texture.height},
                   {"texels_per_mm", kChartTexelsPerMm},

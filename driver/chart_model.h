@@ -1,5 +1,6 @@
 #pragma once
-// Test charts for measuring scattering compensation (`unscatter chart slab|sphere`): a textured
+// Test charts for measuring scattering compensation (`unscatter chart slab|sphere|two-sided`):
+// a textured
 // slab or sphere written as FILE.glb, plus FILE.chart.json that says where every feature of
 // the texture lies on the model, so that a measurement (a scan, a photograph, a prediction)
 // can be compared with what was asked for.
@@ -8,6 +9,9 @@
 // glTF requires). The chart's centre is at x = z = 0 and the model stands on y = 0:
 //   slab   x, z in [-E/2, E/2], y in [0, T]; the top face (y = T) carries the chart, the other
 //          faces are white;
+//   two-sided  the slab, its bottom face (y = 0) carrying the back image (chart_back_layout();
+//          paper Fig. 12: thin walls with a different image on each face), texture rows
+//          808-1607; for --thickness-mm 0.5, 1 or 2.5 the thin-wall cross-talk charts
 //   sphere diameter 20 mm, centre (0, 10, 0); both hemispheres carry the chart by orthographic
 //          projection along y, so seen from straight above every feature has its millimetre
 //          size (and the lower hemisphere, seen from below, shows it mirrored).
@@ -92,7 +96,14 @@ constexpr int kChartTexelsPerMm = 40;
 /// Diameter of the sphere chart [mm].
 constexpr double kChartSphereDiameterMm = 20.0;
 
-enum class ChartKind { Slab, Sphere };
+enum class ChartKind {
+  Slab,
+  Sphere,
+  TwoSided,  ///< a slab whose bottom face carries a different image (paper Fig. 12)
+};
+
+/// Which face of a two-sided chart a feature is on.
+enum class ChartFace { Top, Bottom };
 
 /// What to build; make it with chart_spec(), which validates.
 struct ChartSpec {
@@ -101,11 +112,12 @@ struct ChartSpec {
   double thickness_mm = 5.0;        ///< slab thickness (> 0); the sphere ignores it
 };
 
-/// Validates the command's values: kind "slab" or "sphere", extent in (0, 20], thickness > 0.
+/// Validates the command's values: kind "slab", "sphere" or "two-sided", extent in (0, 20],
+/// thickness > 0.
 /// Throws InputError with a one-line message naming the option.
 ChartSpec chart_spec(const std::string& kind, double extent_mm, double thickness_mm);
 
-/// "slab" or "sphere".
+/// "slab", "sphere" or "two-sided".
 const char* chart_kind_name(ChartKind kind);
 
 enum class ChartFeatureKind { LinePairs, Edge, Patch };
@@ -120,10 +132,15 @@ struct ChartFeature {
   double period_mm = 0.0;           ///< line pairs: one black plus one white line
   double edge_mm = 0.0;             ///< edge: black where the coordinate is below this
   int patch = 0;                    ///< patch: index into colorchecker_patches() + 1
+  ChartFace face = ChartFace::Top;  ///< two-sided charts: the face it is drawn on
 };
 
 /// Every feature of the full 20 mm chart, in the order the json lists them.
 std::vector<ChartFeature> chart_layout();
+/// The back image of a two-sided chart: the chart transposed (x and z swapped, so its line
+/// pairs run across the front's) with the ColorChecker patches in reverse order, so nearly
+/// every point of the wall has a different colour on each face; ids prefixed "back_".
+std::vector<ChartFeature> chart_back_layout();
 
 /// The model of a chart: the mesh with its texture and the features the json lists.
 struct ChartModel {

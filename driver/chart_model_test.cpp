@@ -18,6 +18,7 @@
 #include "core/color/color.h"
 #include "core/common/error.h"
 #include "core/scene/mesh_topology.h"
+#include "formats/chart_json.h"
 #include "formats/gltf_writer.h"
 #include "formats/mesh_io.h"
 #include "tests/test_support.h"
@@ -55,9 +56,10 @@ double unit_mm(const Scene& scene) {
   return scene.native_unit_mm.value_or(1.0);
 }
 
-/// The linear colour of the upward-facing surface above chart point (x, z) [mm], or nothing
-/// when no upward triangle lies there.
-std::optional<glm::vec3> top_colour(const Scene& scene, double x_mm, double z_mm) {
+/// The linear colour of the upward-facing (`downward`: downward-facing) surface above chart
+/// point (x, z) [mm], or nothing when no such triangle lies there.
+std::optional<glm::vec3> top_colour(const Scene& scene, double x_mm, double z_mm,
+                                    bool downward = false) {
   const glm::dvec2 q(x_mm / unit_mm(scene), z_mm / unit_mm(scene));
   const auto cross2 = [](glm::dvec2 a, glm::dvec2 b) { return a.x * b.y - a.y * b.x; };
   for (size_t t = 0; t < scene.triangles.size(); ++t) {
@@ -65,7 +67,7 @@ std::optional<glm::vec3> top_colour(const Scene& scene, double x_mm, double z_mm
     const glm::dvec3 p0(scene.positions[tri.x]), p1(scene.positions[tri.y]),
         p2(scene.positions[tri.z]);
     const glm::dvec3 n = glm::cross(p1 - p0, p2 - p0);
-    if (!(n.y > 0.1 * glm::length(n))) continue;
+    if (!((downward ? -n.y : n.y) > 0.1 * glm::length(n))) continue;
     const glm::dvec2 a(p0.x, p0.z), v0 = glm::dvec2(p1.x, p1.z) - a,
                                     v1 = glm::dvec2(p2.x, p2.z) - a, v2 = q - a;
     const double d = cross2(v0, v1);
@@ -79,8 +81,8 @@ std::optional<glm::vec3> top_colour(const Scene& scene, double x_mm, double z_mm
 }
 
 void expect_colour(const Scene& scene, double x_mm, double z_mm, const glm::dvec3& expected,
-                   const std::string& what) {
-  const std::optional<glm::vec3> c = top_colour(scene, x_mm, z_mm);
+                   const std::string& what, bool downward = false) {
+  const std::optional<glm::vec3> c = top_colour(scene, x_mm, z_mm, downward);
   ASSERT_TRUE(c.has_value()) << what << ": no upward surface at (" << x_mm << ", " << z_mm << ")";
   for (int k = 0; k < 3; ++k)
     EXPECT_NEAR((*c)[k], expected[k], 1e-3)
@@ -301,6 +303,53 @@ TEST(ChartModel, SlabReadsBackWithItsSizeTextureAndFeatures) {
   EXPECT_EQ(edge->at("orientation"), "z");
   EXPECT_DOUBLE_EQ(edge->at("edge_mm").get<double>(), 0.0);
   EXPECT_EQ(edge->at("dark_side"), "z<0");
+}
+
+TEST(ChartModel, TwoSidedSlabCarriesTheBackImageOnItsBottom) {
+  // Paper Fig. 12: a thin wall with a different image on each face.
+  TempDir dir;
+  const WrittenChart chart = write_and_load(dir.path / "wall.glb", "two-sided", 20.0, 0.5);
+  const Scene& s = chart.scene;
+  EXPECT_TRUE(chart.warnings.empty()) << chart.warnings.front();
+  EXPECT_EQ(s.triangles.size(), 12u);
+  expect_bounds_mm(s, {-10, 0, -10}, {10, 0.5, 10}, 1e-4);
+  expect_closed(s, "two-sided slab");
+  ASSERT_EQ(s.textures.size(), 1u);
+  EXPECT_EQ(s.textures[0].height, 808 + 800);
+  // The top is the chart, as on the plain slab.
+  expect_central_features(s);
+  // The bottom is the chart transposed: the 0.5 mm lines alternate along z there, starting
+  // black at z = -3 (x in [-3, 3]); the patch at the top's dark skin shows black 2 (25 - 1).
+  expect_colour(s, 1.0, -3.0 + 0.125, kBlackLinear, "back 0.5 mm pairs, first black", true);
+  expect_colour(s, 1.0, -3.0 + 0.375, kWhiteLinear, "back 0.5 mm pairs, first white", true);
+  expect_colour(s, 1.0, -3.0 + 0.125, kWhiteLinear, "front at the same place", false);
+  const json& d = chart.description;
+  EXPECT_EQ(d.at("chart"), "two-sided");
+  EXPECT_DOUBLE_EQ(d.at("thickness_mm").get<double>(), 0.5);
+  EXPECT_EQ(d.at("features").size(), 2 * chart_layout().size());
+  size_t bottom = 0;
+  for (const json& f : d.at("features")) {
+    if (!f.contains("face")) continue;
+    EXPECT_EQ(f.at("face"), "bottom");
+    EXPECT_EQ(f.at("id").get<std::string>().rfind("back_", 0), 0u) << f.at("id");
+    ++bottom;
+    if (f.at("kind") != "patch") continue;
+    const auto r = rect_of(f);
+    const ColorCheckerPatch& p = colorchecker_patches()[size_t(f.at("index").get<int>() - 1)];
+    expect_colour(s, (r[0] + r[2]) / 2, (r[1] + r[3]) / 2,
+                  srgb8_to_linear(p.srgb[0], p.srgb[1], p.srgb[2]), f.at("id").get<std::string>(),
+                  true);
+  }
+  EXPECT_EQ(bottom, chart_layout().size());
+  const json* back_lines = find_feature(d, "back_line_pairs_0p5mm");
+  ASSERT_NE(back_lines, nullptr);
+  EXPECT_EQ(back_lines->at("orientation"), "z");
+  EXPECT_EQ(rect_of(*back_lines), (std::array<double, 4>{-3, -3, 3, 0}));
+  // The report's reader keeps the faces apart.
+  const ChartDescription read = parse_chart_description(d.dump(), "wall.chart.json");
+  ASSERT_NE(read.find_line_pairs("back_line_pairs_0p5mm"), nullptr);
+  EXPECT_TRUE(read.find_line_pairs("back_line_pairs_0p5mm")->bottom);
+  EXPECT_FALSE(read.find_line_pairs("line_pairs_0p5mm")->bottom);
 }
 
 TEST(ChartModel, SlabCroppedToSixMillimetresKeepsTheCentralFeatures) {

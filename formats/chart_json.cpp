@@ -78,6 +78,7 @@ ChartDescription parse_chart_description(const std::string& text, const std::str
     if (kind != "line_pairs") continue;
     ChartLinePairs pairs;
     pairs.id = id;
+    pairs.bottom = feature.contains("face") && feature["face"] == "bottom";
     if (!feature.contains("rect_mm") || !feature.contains("period_mm"))
       throw InputError(label + ": " + what + " (line_pairs) needs rect_mm and period_mm");
     const auto rect = finite_numbers(feature["rect_mm"], 4, label, what + ".rect_mm");

@@ -18,6 +18,7 @@ struct ChartLinePairs {
   double x0 = 0, z0 = 0, x1 = 0, z1 = 0;
   double period_mm = 0;
   bool along_x = true;  ///< black and white alternate along x (else along z)
+  bool bottom = false;  ///< on the bottom face of a two-sided chart (else the top)
 };
 
 /// The parts of a chart description the report uses.
