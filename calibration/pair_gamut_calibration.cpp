@@ -102,18 +102,7 @@ PairGamut compute_pair_gamut(const PrinterProfile& profile, const PairGamutOptio
                                    {"iterations", options.iterations},
                                    {"seed", options.seed}};
   const fs::path folder = checkpoint_folder(out);
-  if (options.resume && fs::exists(folder / "settings.json")) {
-    std::ifstream in(folder / "settings.json");
-    nlohmann::json before;
-    try {
-      before = nlohmann::json::parse(in);
-    } catch (const std::exception& e) {
-      throw InputError((folder / "settings.json").string() + ": " + e.what());
-    }
-    if (before != settings)
-      throw Error("pair gamut: " + folder.string() + " was started with other settings (" +
-                  before.dump() + "); run it again with those, or without --resume");
-  } else {
+  if (!(options.resume && check_resume_settings(folder, settings, "pair gamut"))) {
     std::error_code ec;
     fs::remove_all(folder, ec);
   }
@@ -136,11 +125,12 @@ PairGamut compute_pair_gamut(const PrinterProfile& profile, const PairGamutOptio
       continue;
     }
     const auto started = std::chrono::steady_clock::now();
-    VolumeStudyCase wall{"pair", TestBedSides::TwoSided, thickness, VolumeMetric::LinearRgb};
+    const VolumeStudyCase wall{"pair", TestBedSides::TwoSided, thickness, VolumeMetric::LinearRgb};
+    SlabTestBed column = study_test_bed(profile, wall, 4, options.layers);
+    column.roi = 1;  // one column, edge-padded: the laterally uniform wall
     std::vector<std::array<PairHull, 3>> per_pair(pairs.size());
     auto run_pair = [&](std::uint64_t i) {
-      SlabTestBed bed = study_test_bed(profile, wall, 4, options.layers);
-      bed.roi = 1;  // one column, edge-padded: the laterally uniform wall
+      SlabTestBed bed = column;
       bed.front_target = {pairs[i].first};
       bed.back_target = {pairs[i].second};
       const VolumeOptimizerOptions o = pair_gamut_optimizer_options(options, curve);

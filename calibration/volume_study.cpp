@@ -198,6 +198,22 @@ void write_report_html(const fs::path& path, const json& settings,
 
 }  // namespace
 
+bool check_resume_settings(const fs::path& folder, const json& settings, const std::string& what) {
+  const fs::path file = folder / "settings.json";
+  if (!fs::exists(file)) return false;
+  json before;
+  try {
+    std::ifstream in(file);
+    before = json::parse(in);
+  } catch (const std::exception& e) {
+    throw InputError(file.string() + ": " + e.what());
+  }
+  if (before != settings)
+    throw Error(what + ": " + folder.string() + " was started with other settings (" +
+                before.dump() + "); run it again with those, or without --resume");
+  return true;
+}
+
 std::vector<VolumeStudyCase> volume_study_cases() {
   std::vector<VolumeStudyCase> cases;
   for (VolumeMetric metric : {VolumeMetric::LinearRgb, VolumeMetric::Cie76})
@@ -306,19 +322,7 @@ std::vector<VolumeStudyResult> run_volume_study(const PrinterProfile& profile,
     }
 
   const json settings = settings_json(profile, options);
-  const fs::path partial = partial_path(options.out);
-  if (options.resume && fs::exists(partial / "settings.json")) {
-    json before;
-    try {
-      std::ifstream in(partial / "settings.json");
-      before = json::parse(in);
-    } catch (const std::exception& e) {
-      throw InputError((partial / "settings.json").string() + ": " + e.what());
-    }
-    if (before != settings)
-      throw Error("volume study: " + partial.string() + " was started with other settings (" +
-                  before.dump() + "); run it again with those, or without --resume");
-  }
+  if (options.resume) check_resume_settings(partial_path(options.out), settings, "volume study");
   const fs::path folder = start_partial_folder(options.out, options.force, options.resume);
   write_file_atomically(folder / "settings.json", settings.dump(2) + "\n");
 

@@ -14,6 +14,8 @@
 #include <string>
 #include <vector>
 
+#include <nlohmann/json_fwd.hpp>
+
 #include "core/common/interrupter.h"
 #include "core/optimize/test_bed_heuristic.h"
 #include "core/optimize/volume_optimizer.h"
@@ -91,5 +93,11 @@ std::vector<VolumeStudyResult> run_volume_study(const PrinterProfile& profile,
                                                 const VolumeStudyOptions& options,
                                                 std::ostream& log,
                                                 Interrupter& interrupter = null_interrupter());
+
+/// For a resumed run: whether `folder`/settings.json exists; throws Error ("<what>: <folder> was
+/// started with other settings") when it holds other settings than `settings`, InputError when
+/// it does not parse. (The volume study's and the pair gamut's checkpoints.)
+bool check_resume_settings(const std::filesystem::path& folder, const nlohmann::json& settings,
+                           const std::string& what);
 
 }  // namespace unscatter

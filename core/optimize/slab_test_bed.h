@@ -73,6 +73,8 @@ struct SlabTestBed {
   int sensors() const { return roi * roi * (sides == TestBedSides::TwoSided ? 2 : 1); }
   /// Voxel index of column (x, y) at depth layer z (0 under the front face).
   int voxel(int x, int y, int z) const { return (z * roi + y) * roi + x; }
+  /// Whether depth layer z belongs to the back face's half (two-sided beds only).
+  bool back_half(int z) const { return sides == TestBedSides::TwoSided && 2 * z >= layers; }
   /// The target of every sensor, in sensor order.
   std::vector<glm::dvec3> targets() const;
 };

@@ -14,10 +14,6 @@ int iso_layer(const SlabTestBed& bed, int z) {
   return bed.sides == TestBedSides::TwoSided ? std::min(z, bed.layers - 1 - z) : z;
 }
 
-bool on_back_half(const SlabTestBed& bed, int z) {
-  return bed.sides == TestBedSides::TwoSided && 2 * z >= bed.layers;
-}
-
 }  // namespace
 
 Correspondences test_bed_correspondences(const SlabTestBed& bed) {
@@ -35,7 +31,7 @@ Correspondences test_bed_correspondences(const SlabTestBed& bed) {
         for (int x = 0; x < bed.roi; ++x) {
           k.voxel.emplace_back(x, y, z);
           const int pixel = y * bed.roi + x;
-          k.nearest.push_back(on_back_half(bed, z) ? pixels + pixel : pixel);
+          k.nearest.push_back(bed.back_half(z) ? pixels + pixel : pixel);
           k.depth_mm.push_back(float((layer + 0.5) * k.layer_mm));
         }
     }
@@ -57,7 +53,7 @@ PlanarColumns test_bed_planar_columns(const SlabTestBed& bed, const Corresponden
     const int x = (s % pixels) % bed.roi, y = (s % pixels) / bed.roi;
     for (int step = 0; step < bed.layers; ++step) {
       const int z = back ? bed.layers - 1 - step : step;
-      if (bed.sides == TestBedSides::TwoSided && on_back_half(bed, z) != back) break;
+      if (bed.sides == TestBedSides::TwoSided && bed.back_half(z) != back) break;
       columns.voxel.push_back(index[size_t(bed.voxel(x, y, z))]);
     }
     columns.begin.push_back(columns.voxel.size());

@@ -128,8 +128,8 @@ AlbedoVolume initial_volume(const SlabTestBed& bed, VolumeStart start,
           PathRng rng(seed, std::uint64_t(v), 0, 0);
           appearance = glm::dvec3(rng.uniform(), rng.uniform(), rng.uniform());
         } else {
-          const bool back = bed.sides == TestBedSides::TwoSided && 2 * z >= bed.layers;
-          appearance = (back ? bed.back_target : bed.front_target)[size_t(y * bed.roi + x)];
+          appearance =
+              (bed.back_half(z) ? bed.back_target : bed.front_target)[size_t(y * bed.roi + x)];
         }
         volume[size_t(v)] = albedo_for_appearance(curve, bed.white_reflectance, appearance);
       }
@@ -228,19 +228,15 @@ VolumeOptimization optimize_volume(const SlabTestBed& bed, AlbedoVolume start,
       for (size_t s = 0; s < sensors; ++s)
         q[s] = glm::dot(glm::dvec3(res.m[s][0][c], res.m[s][1][c], res.m[s][2][c]),
                         glm::dvec3(res.r[3 * s], res.r[3 * s + 1], res.r[3 * s + 2]));
-      // The Jacobian in the variables: d appearance / d albedo times d albedo / d variable;
-      // `masked` then keeps the free columns of it only.
-      std::vector<double>& jm = masked[size_t(c)];
-      jm = p.jacobian[size_t(c)];
-      if (curve) {
-        std::vector<double> slope(voxels);
+      // The Jacobian in the variables: d appearance / d albedo times d albedo / d variable
+      // (`slope`), formed only for the free columns below.
+      const std::vector<double>& jac = p.jacobian[size_t(c)];
+      std::vector<double> slope(voxels, 1.0);
+      if (curve)
         for (size_t v = 0; v < voxels; ++v) slope[v] = albedo_slope(x[v][c]);
-        for (size_t s = 0; s < sensors; ++s)
-          for (size_t v = 0; v < voxels; ++v) jm[s * voxels + v] *= slope[v];
-      }
       std::vector<double> gradient(voxels, 0.0);
       for (size_t s = 0; s < sensors; ++s)
-        for (size_t v = 0; v < voxels; ++v) gradient[v] += q[s] * jm[s * voxels + v];
+        for (size_t v = 0; v < voxels; ++v) gradient[v] += q[s] * (jac[s * voxels + v] * slope[v]);
       std::vector<size_t>& free = free_columns[size_t(c)];
       free.clear();
       for (size_t v = 0; v < voxels; ++v) {
@@ -250,10 +246,10 @@ VolumeOptimization optimize_volume(const SlabTestBed& bed, AlbedoVolume start,
       record.free_variables += int(free.size());
       // The free columns only (late on most variables sit at a bound): J_F, sensors x |F|.
       const size_t f = free.size();
-      std::vector<double> compact(sensors * f);
+      std::vector<double>& jm = masked[size_t(c)];
+      jm.resize(sensors * f);
       for (size_t s = 0; s < sensors; ++s)
-        for (size_t i = 0; i < f; ++i) compact[s * f + i] = jm[s * voxels + free[i]];
-      jm = std::move(compact);
+        for (size_t i = 0; i < f; ++i) jm[s * f + i] = jac[s * voxels + free[i]] * slope[free[i]];
       // Gram matrix J_F J_F^T of the channel.
       std::vector<double>& G = gram[size_t(c)];
       G.assign(sensors * sensors, 0.0);
@@ -272,21 +268,34 @@ VolumeOptimization optimize_volume(const SlabTestBed& bed, AlbedoVolume start,
       for (size_t s = 0; s < sensors; ++s)
         for (size_t t = s + 1; t < sensors; ++t) G[s * sensors + t] = G[t * sensors + s];
     }
-    // A = M G M^T over the residuals (3 per sensor).
-    std::vector<double> A(n * n, 0.0);
-    double trace = 0.0;
-    for (size_t s = 0; s < sensors; ++s)
-      for (size_t t = 0; t < sensors; ++t)
-        for (int k = 0; k < 3; ++k)
-          for (int l = 0; l < 3; ++l) {
-            double sum = 0.0;
-            for (int c = 0; c < 3; ++c)
-              sum += res.m[s][size_t(k)][c] * res.m[t][size_t(l)][c] *
-                     gram[size_t(c)][s * sensors + t];
-            A[(3 * s + size_t(k)) * n + 3 * t + size_t(l)] = sum;
-          }
-    for (size_t i = 0; i < n; ++i) trace += A[i * n + i];
-    if (mu < 0.0) mu = options.initial_damping * std::max(trace / double(n), 1e-12);
+    // A = M G M^T over the residuals (3 per sensor); linear RGB (M = I) solves the three
+    // channel blocks G_c directly and needs only A's trace.
+    std::vector<double> A;
+    if (options.metric != VolumeMetric::LinearRgb) {
+      A.assign(n * n, 0.0);
+      for (size_t s = 0; s < sensors; ++s)
+        for (size_t t = 0; t < sensors; ++t)
+          for (int k = 0; k < 3; ++k)
+            for (int l = 0; l < 3; ++l) {
+              double sum = 0.0;
+              for (int c = 0; c < 3; ++c)
+                sum += res.m[s][size_t(k)][c] * res.m[t][size_t(l)][c] *
+                       gram[size_t(c)][s * sensors + t];
+              A[(3 * s + size_t(k)) * n + 3 * t + size_t(l)] = sum;
+            }
+    }
+    if (mu < 0.0) {
+      double trace = 0.0;
+      for (size_t s = 0; s < sensors; ++s)
+        for (int k = 0; k < 3; ++k) {
+          double diagonal = 0.0;  // A's entry (3 s + k, 3 s + k)
+          for (int c = 0; c < 3; ++c)
+            diagonal +=
+                res.m[s][size_t(k)][c] * res.m[s][size_t(k)][c] * gram[size_t(c)][s * sensors + s];
+          trace += diagonal;
+        }
+      mu = options.initial_damping * std::max(trace / double(n), 1e-12);
+    }
     record.solve_seconds += seconds_since(solve_started);
 
     bool accepted = false;
