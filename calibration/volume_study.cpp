@@ -12,6 +12,7 @@
 #include "core/color/color.h"
 #include "core/color/colorchecker.h"
 #include "core/common/error.h"
+#include "core/job/evaluation.h"
 #include "formats/atomic_output.h"
 #include "formats/png_image.h"
 
@@ -268,34 +269,9 @@ SlabTestBed study_test_bed(const PrinterProfile& profile, const VolumeStudyCase&
 double front_imprint(const SlabTestBed& bed, const std::vector<glm::dvec3>& appearance) {
   if (bed.sides != TestBedSides::TwoSided) return 0.0;
   const size_t pixels = size_t(bed.roi) * size_t(bed.roi);
-  // Per channel, what of the front prediction the front target explains (least squares line),
-  // removed; the rest, pooled over channels, correlated with the back target.
-  std::vector<double> rest, back;
-  for (int c = 0; c < 3; ++c) {
-    double mt = 0.0, mp = 0.0, mb = 0.0;
-    for (size_t i = 0; i < pixels; ++i) {
-      mt += bed.front_target[i][c] / double(pixels);
-      mp += appearance[i][c] / double(pixels);
-      mb += bed.back_target[i][c] / double(pixels);
-    }
-    double stt = 0.0, stp = 0.0;
-    for (size_t i = 0; i < pixels; ++i) {
-      stt += (bed.front_target[i][c] - mt) * (bed.front_target[i][c] - mt);
-      stp += (bed.front_target[i][c] - mt) * (appearance[i][c] - mp);
-    }
-    const double slope = stt > 0.0 ? stp / stt : 0.0;
-    for (size_t i = 0; i < pixels; ++i) {
-      rest.push_back(appearance[i][c] - mp - slope * (bed.front_target[i][c] - mt));
-      back.push_back(bed.back_target[i][c] - mb);
-    }
-  }
-  double cov = 0.0, vr = 0.0, vb = 0.0;
-  for (size_t i = 0; i < rest.size(); ++i) {
-    cov += rest[i] * back[i];
-    vr += rest[i] * rest[i];
-    vb += back[i] * back[i];
-  }
-  return vr > 0.0 && vb > 0.0 ? cov / std::sqrt(vr * vb) : 0.0;
+  const std::vector<glm::dvec3> front(appearance.begin(),
+                                      appearance.begin() + std::ptrdiff_t(pixels));
+  return imprint_correlation(front, bed.front_target, bed.back_target);
 }
 
 std::vector<VolumeStudyResult> run_volume_study(const PrinterProfile& profile,

@@ -13,10 +13,11 @@ namespace unscatter {
 
 /// The options of `unscatter chart` as the command line gives them.
 struct ChartArgs {
-  std::string kind;         ///< "slab" or "sphere"
-  std::string out;          ///< FILE.glb; FILE.chart.json is written beside it
-  double extent_mm = 20;    ///< --extent-mm: side of the central square kept, (0, 20]
-  double thickness_mm = 5;  ///< --thickness-mm: slab thickness (the sphere ignores it)
+  std::string kind;       ///< "slab", "sphere", "two-sided" or "hollow"
+  std::string out;        ///< FILE.glb; FILE.chart.json is written beside it
+  double extent_mm = 20;  ///< --extent-mm: side of the central square kept, (0, 20]
+  double thickness_mm =
+      0;  ///< --thickness-mm: slab thickness or hollow wall; 0: the kind's default
 };
 
 /// Adds the `chart` subcommand to `app`, bound to `args`; returns it (check parsed()).

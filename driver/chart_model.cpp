@@ -155,6 +155,64 @@ void add_slab(GlbMesh& mesh, double half, double thickness, bool two_sided) {
   add_quad(mesh, {{{-h, 0, -h}, {h, 0, -h}, {h, t, -h}, {-h, t, -h}}}, {0, 0, -1}, white);
 }
 
+// The hollow chart's texture: the chart, white rows, the back image, white rows. Each side
+// face is one quad whose texture coordinates run past the 20 mm image into white (columns by
+// clamping to the image's white edge columns, rows into the white bands), so the mesh has no
+// T-junctions and every border is white.
+constexpr int kHollowWhiteRows = 208;  ///< 5.2 mm: more than the 5 mm border of a face
+constexpr int kHollowBackRow = kChartTexels + kHollowWhiteRows;
+constexpr int kHollowTextureHeight = 2 * kHollowBackRow;
+
+RgbImage hollow_texture(double extent_mm) {
+  RgbImage image;
+  image.width = kChartTexels;
+  image.height = kHollowTextureHeight;
+  image.pixels.assign(size_t(image.width) * size_t(image.height) * 3, 255);
+  image.pixels_per_metre_x = image.pixels_per_metre_y = uint32_t(kChartTexelsPerMm) * 1000u;
+  draw_layout(image, chart_layout(), extent_mm, 0);
+  draw_layout(image, chart_back_layout(), extent_mm, kHollowBackRow);
+  return image;
+}
+
+/// One side face of the hollow chart: the plane through `centre` (the chart's middle) with the
+/// horizontal unit `normal` towards its viewer, `half_width` to each side, heights [y0, y1];
+/// the image starting at texture row `first_row` is centred on it, read by the viewer (right
+/// = up x normal, the image's -z edge up).
+void add_chart_face(GlbMesh& mesh, const glm::dvec3& centre, const glm::dvec3& normal,
+                    double half_width, double y0, double y1, int first_row) {
+  const glm::dvec3 right = glm::cross(glm::dvec3(0, 1, 0), normal);
+  auto at = [&](double s, double y) {
+    return glm::dvec3(centre.x, 0.0, centre.z) + s * right + glm::dvec3(0.0, y, 0.0);
+  };
+  const std::array<glm::dvec3, 4> corners = {at(-half_width, y0), at(half_width, y0),
+                                             at(half_width, y1), at(-half_width, y1)};
+  std::array<glm::vec2, 4> uv;
+  for (size_t k = 0; k < 4; ++k)
+    uv[k] = chart_uv(glm::dot(corners[k] - centre, right), centre.y - corners[k].y,
+                     kHollowTextureHeight, first_row);
+  add_quad(mesh, corners, normal, uv);
+}
+
+/// The hollow chart: an open box of side kChartHollowSideMm with walls and floor `wall` thick.
+void add_hollow(GlbMesh& mesh, double wall) {
+  const double o = kChartHollowSideMm / 2.0, i = o - wall, top = kChartHollowSideMm;
+  const glm::vec2 w(0.5f, float((kChartTexels + kHollowWhiteRows / 2.0) / kHollowTextureHeight));
+  const std::array<glm::vec2, 4> white = {w, w, w, w};
+  const glm::dvec3 sides[4] = {{0, 0, 1}, {1, 0, 0}, {0, 0, -1}, {-1, 0, 0}};
+  for (const glm::dvec3& n : sides) {
+    add_chart_face(mesh, n * o + glm::dvec3(0, top / 2.0, 0), n, o, 0.0, top, 0);
+    add_chart_face(mesh, n * i + glm::dvec3(0, (wall + top) / 2.0, 0), -n, i, wall, top,
+                   kHollowBackRow);
+    // The rim: a trapezoid from the outer to the inner top edge, mitred at the corners.
+    const glm::dvec3 r = glm::cross(glm::dvec3(0, 1, 0), n);
+    const glm::dvec3 up(0, top, 0);
+    add_quad(mesh, {n * o - r * o + up, n * o + r * o + up, n * i + r * i + up, n * i - r * i + up},
+             {0, 1, 0}, white);
+  }
+  add_quad(mesh, {{{-o, 0, -o}, {o, 0, -o}, {o, 0, o}, {-o, 0, o}}}, {0, -1, 0}, white);
+  add_quad(mesh, {{{-i, wall, -i}, {i, wall, -i}, {i, wall, i}, {-i, wall, i}}}, {0, 1, 0}, white);
+}
+
 /// The sphere of kChartSphereDiameterMm resting on y = 0, both hemispheres textured by
 /// projecting the chart along y. The texture coordinate depends on the position only, so no
 /// vertex needs a twin: one vertex per pole, the seam column shared, the mesh closed as built.
@@ -291,8 +349,11 @@ ChartSpec chart_spec(const std::string& kind, double extent_mm, double thickness
     spec.kind = ChartKind::Sphere;
   else if (kind == "two-sided")
     spec.kind = ChartKind::TwoSided;
+  else if (kind == "hollow")
+    spec.kind = ChartKind::Hollow;
   else
-    throw InputError("chart: '" + kind + "' is not a chart (expected slab, sphere or two-sided)");
+    throw InputError("chart: '" + kind +
+                     "' is not a chart (expected slab, sphere, two-sided or hollow)");
   // Written so that NaN fails too.
   if (!(extent_mm > 0.0 && extent_mm <= kChartSizeMm))
     throw InputError("chart: --extent-mm " + number(extent_mm) + " is outside (0, " +
@@ -300,6 +361,10 @@ ChartSpec chart_spec(const std::string& kind, double extent_mm, double thickness
                      " mm; it is cropped, never scaled)");
   if (!(thickness_mm > 0.0 && std::isfinite(thickness_mm)))
     throw InputError("chart: --thickness-mm " + number(thickness_mm) + " must be greater than 0");
+  if (spec.kind == ChartKind::Hollow && thickness_mm > 4.0)
+    throw InputError("chart: --thickness-mm " + number(thickness_mm) +
+                     " is too thick for the hollow chart's walls (at most 4 mm: the inner faces "
+                     "must hold the 20 mm image)");
   spec.extent_mm = extent_mm;
   spec.thickness_mm = thickness_mm;
   return spec;
@@ -313,6 +378,8 @@ const char* chart_kind_name(ChartKind kind) {
       return "sphere";
     case ChartKind::TwoSided:
       return "two-sided";
+    case ChartKind::Hollow:
+      return "hollow";
   }
   return "?";
 }
@@ -393,8 +460,13 @@ ChartModel build_chart(const ChartSpec& spec) {
   model.spec = spec;
   model.mesh.name = std::string("unscatter chart ") + chart_kind_name(spec.kind);
   const bool two_sided = spec.kind == ChartKind::TwoSided;
-  model.mesh.texture = chart_texture(spec.extent_mm, two_sided);
   const double half = spec.extent_mm / 2.0;
+  if (spec.kind == ChartKind::Hollow) {
+    model.mesh.texture = hollow_texture(spec.extent_mm);
+    add_hollow(model.mesh, spec.thickness_mm);
+    return model;
+  }
+  model.mesh.texture = chart_texture(spec.extent_mm, two_sided);
   if (spec.kind == ChartKind::Sphere)
     add_sphere(model.mesh);
   else
@@ -413,14 +485,23 @@ nlohmann::ordered_json chart_description(const ChartModel& model, const std::str
   const ChartSpec& spec = model.spec;
   const double half = spec.extent_mm / 2.0;
   const double r = kChartSphereDiameterMm / 2.0;
-  const bool slab = spec.kind != ChartKind::Sphere;
+  const bool slab = spec.kind == ChartKind::Slab || spec.kind == ChartKind::TwoSided;
   Json j;
   j["format"] = "unscatter-chart/1";
   j["chart"] = chart_kind_name(spec.kind);
   j["model_file"] = model_file;
   j["units"] = "mm";
   j["frame"] = "model (glTF y up; x, z span the chart top)";
-  if (slab) {
+  if (spec.kind == ChartKind::Hollow) {
+    const double o = kChartHollowSideMm / 2.0;
+    j["origin"] = "box centre at x = z = 0, floor's underside at y = 0, open at the top";
+    j["size_mm"] = {kChartHollowSideMm, kChartHollowSideMm, kChartHollowSideMm};
+    j["bounds_mm"] = {{"min", {-o, 0.0, -o}}, {"max", {o, kChartHollowSideMm, o}}};
+    j["wall_mm"] = spec.thickness_mm;
+    j["faces"] =
+        "each outer side face: the chart, centred, read from outside; each inner side face: the "
+        "back image, read from inside; floor and rim white";
+  } else if (slab) {
     j["origin"] = "chart centre at x = z = 0, bottom face at y = 0";
     j["size_mm"] = {spec.extent_mm, spec.thickness_mm, spec.extent_mm};
     j["bounds_mm"] = {{"min", {-half, 0.0, -half}}, {"max", {half, spec.thickness_mm, half}}};
@@ -431,11 +512,13 @@ nlohmann::ordered_json chart_description(const ChartModel& model, const std::str
   }
   j["extent_mm"] = spec.extent_mm;
   j["thickness_mm"] = slab ? Json(spec.thickness_mm) : Json(nullptr);
-  if (!slab) {
+  if (spec.kind == ChartKind::Sphere) {
     j["diameter_mm"] = 2 * r;
     j["centre_mm"] = {0.0, r, 0.0};
   }
-  j["top_y_mm"] = slab ? spec.thickness_mm : 2 * r;
+  j["top_y_mm"] = slab                             ? spec.thickness_mm
+                  : spec.kind == ChartKind::Hollow ? kChartHollowSideMm
+                                                   : 2 * r;
   j["projection"] = "top";
   if (spec.kind == ChartKind::TwoSided)
     j["bottom"] =

@@ -12,6 +12,12 @@
 //   two-sided  the slab, its bottom face (y = 0) carrying the back image (chart_back_layout();
 //          paper Fig. 12: thin walls with a different image on each face), texture rows
 //          808-1607; for --thickness-mm 0.5, 1 or 2.5 the thin-wall cross-talk charts
+//   hollow an open box, x, z in [-15, 15], y in [0, 30], walls and floor T thick (default 1 mm):
+//          each outer side face shows the chart (20 mm, centred, read from outside, chart -z
+//          up), each inner side face the back image the same way seen from inside, the rest
+//          white (texture: chart, 208 white rows, back image, 208 white rows); one quad per
+//          face and a rim of four mitred trapezoids, so the mesh closes without T-junctions.
+//          No features are listed (the chart is on eight faces at once).
 //   sphere diameter 20 mm, centre (0, 10, 0); both hemispheres carry the chart by orthographic
 //          projection along y, so seen from straight above every feature has its millimetre
 //          size (and the lower hemisphere, seen from below, shows it mirrored).
@@ -95,11 +101,15 @@ constexpr double kChartSizeMm = 20.0;
 constexpr int kChartTexelsPerMm = 40;
 /// Diameter of the sphere chart [mm].
 constexpr double kChartSphereDiameterMm = 20.0;
+/// Outer side of the hollow chart [mm] and its default wall.
+constexpr double kChartHollowSideMm = 30.0;
+constexpr double kChartHollowWallMm = 1.0;
 
 enum class ChartKind {
   Slab,
   Sphere,
   TwoSided,  ///< a slab whose bottom face carries a different image (paper Fig. 12)
+  Hollow,    ///< an open box, 30 mm, thin walls: the chart outside, the back image inside
 };
 
 /// Which face of a two-sided chart a feature is on.
@@ -109,11 +119,11 @@ enum class ChartFace { Top, Bottom };
 struct ChartSpec {
   ChartKind kind = ChartKind::Slab;
   double extent_mm = kChartSizeMm;  ///< side of the chart square kept, in (0, 20]
-  double thickness_mm = 5.0;        ///< slab thickness (> 0); the sphere ignores it
+  double thickness_mm = 5.0;        ///< slab thickness or hollow wall (> 0); the sphere ignores it
 };
 
-/// Validates the command's values: kind "slab", "sphere" or "two-sided", extent in (0, 20],
-/// thickness > 0.
+/// Validates the command's values: kind "slab", "sphere", "two-sided" or "hollow", extent in
+/// (0, 20], thickness > 0 (hollow: at most 4 mm).
 /// Throws InputError with a one-line message naming the option.
 ChartSpec chart_spec(const std::string& kind, double extent_mm, double thickness_mm);
 

@@ -305,6 +305,62 @@ TEST(ChartModel, SlabReadsBackWithItsSizeTextureAndFeatures) {
   EXPECT_EQ(edge->at("dark_side"), "z<0");
 }
 
+/// The colour of the surface facing `normal` at `point_mm` (on one of its triangles), or nothing.
+std::optional<glm::vec3> face_colour(const Scene& scene, const glm::dvec3& point_mm,
+                                     const glm::dvec3& normal) {
+  const glm::dvec3 q = point_mm / unit_mm(scene);
+  for (size_t t = 0; t < scene.triangles.size(); ++t) {
+    const glm::uvec3& tri = scene.triangles[t];
+    const glm::dvec3 p0(scene.positions[tri.x]), p1(scene.positions[tri.y]),
+        p2(scene.positions[tri.z]);
+    const glm::dvec3 n = glm::cross(p1 - p0, p2 - p0);
+    const double area2 = glm::dot(n, n);
+    if (!(glm::dot(n, normal) > 0.99 * glm::length(n)) || area2 == 0.0) continue;
+    if (std::abs(glm::dot(q - p0, n)) > 1e-9 * glm::length(n)) continue;  // not in its plane
+    const double beta = glm::dot(glm::cross(q - p0, p2 - p0), n) / area2;
+    const double gamma = glm::dot(glm::cross(p1 - p0, q - p0), n) / area2;
+    const double alpha = 1.0 - beta - gamma;
+    if (alpha < -1e-9 || beta < -1e-9 || gamma < -1e-9) continue;
+    return surface_color(scene, t, glm::vec3(float(alpha), float(beta), float(gamma)));
+  }
+  return std::nullopt;
+}
+
+TEST(ChartModel, HollowBoxShowsTheChartOutsideAndTheBackImageInside) {
+  TempDir dir;
+  const WrittenChart chart = write_and_load(dir.path / "hollow.glb", "hollow", 20.0, 1.0);
+  const Scene& s = chart.scene;
+  EXPECT_TRUE(chart.warnings.empty()) << chart.warnings.front();
+  expect_bounds_mm(s, {-15, 0, -15}, {15, 30, 15}, 1e-4);
+  expect_closed(s, "hollow box");
+  const double wall = 1.0;
+  // Outside the +z face, read from outside (x to the right, the chart's -z edge up, its centre
+  // at mid height): the 0.5 mm line pairs start black at chart x = -3.
+  auto expect_at = [&](const glm::dvec3& p, const glm::dvec3& n, const glm::dvec3& expected,
+                       const std::string& what) {
+    const auto c = face_colour(s, p, n);
+    ASSERT_TRUE(c.has_value()) << what;
+    for (int k = 0; k < 3; ++k) EXPECT_NEAR((*c)[k], expected[k], 1e-3) << what;
+  };
+  expect_at({-2.875, 15.0, 15.0}, {0, 0, 1}, kBlackLinear, "outer line pairs, first black");
+  expect_at({-2.625, 15.0, 15.0}, {0, 0, 1}, kWhiteLinear, "outer line pairs, first white");
+  // The same on the -x face, whose right is +z.
+  expect_at({-15.0, 15.0, -2.875}, {-1, 0, 0}, kBlackLinear, "-x face line pairs");
+  // Inside the +z wall, read from inside (its right is -x, its centre at (wall + 30) / 2): the
+  // back image, whose 0.5 mm pairs alternate along its z, black first from z = -3.
+  const double centre = (wall + 30.0) / 2.0;
+  expect_at({-1.0, centre + 2.875, 15.0 - wall}, {0, 0, -1}, kBlackLinear, "inner pairs, black");
+  expect_at({-1.0, centre + 2.625, 15.0 - wall}, {0, 0, -1}, kWhiteLinear, "inner pairs, white");
+  // Floor and rim white.
+  expect_at({0.0, wall, 0.0}, {0, 1, 0}, kWhiteLinear, "floor");
+  expect_at({0.0, 30.0, 15.0 - wall / 2}, {0, 1, 0}, kWhiteLinear, "rim");
+  const json& d = chart.description;
+  EXPECT_EQ(d.at("chart"), "hollow");
+  EXPECT_DOUBLE_EQ(d.at("wall_mm").get<double>(), wall);
+  EXPECT_TRUE(d.at("features").empty());
+  EXPECT_THROW(chart_spec("hollow", 20.0, 4.5), InputError);
+}
+
 TEST(ChartModel, TwoSidedSlabCarriesTheBackImageOnItsBottom) {
   // Paper Fig. 12: a thin wall with a different image on each face.
   TempDir dir;

@@ -65,6 +65,23 @@ int run_evaluate(const EvaluateArgs& args) {
   if (number("absorbing_share_0p5mm") >= 0.0)
     std::printf("  absorbing voxels within 0.5 mm of the surface: %.3f (direct %.3f)\n",
                 number("absorbing_share_0p5mm"), number("direct_absorbing_share_0p5mm"));
+  if (number("thin_samples") > 0.0) {
+    std::printf(
+        "  thin parts: %d surface samples, %d voxels with further correspondences, %d "
+        "targets moved by the content-aware mapping\n",
+        int(number("thin_samples")), int(number("multi_connected_voxels")),
+        int(number("content_aware_moved")));
+    for (const char* face : {"front", "back"}) {
+      const std::string f(face);
+      if (number(("mean_de2000_" + f + "_original").c_str()) < 0.0) continue;
+      std::printf(
+          "  %s face: imprint of the other side %.3f (direct %.3f), CIEDE2000 against "
+          "the original %.2f (direct %.2f)\n",
+          face, number(("imprint_" + f).c_str()), number(("direct_imprint_" + f).c_str()),
+          number(("mean_de2000_" + f + "_original").c_str()),
+          number(("direct_mean_de2000_" + f + "_original").c_str()));
+    }
+  }
   std::printf("  iterations %d, %.1f s; page: %s\n", int(number("iterations")), number("seconds"),
               (dir / "report.html").c_str());
   return 0;

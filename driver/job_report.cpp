@@ -145,24 +145,49 @@ void write_job_report_page(const std::filesystem::path& dir, JobState& job,
   };
 
   // Renders: the target (what the texture asks for, mapped into the gamut, no light transport),
-  // then the predicted prints.
+  // then the predicted prints. Thin parts show their other side from below and behind too.
+  auto target_image = [&](const std::vector<int32_t>& sample_of,
+                          const std::vector<glm::vec3>& targets) {
+    RgbImage image = blank(preview.width, preview.width, srgb8(preview.background));
+    for (size_t p = 0; p < sample_of.size(); ++p)
+      if (sample_of[p] >= 0)
+        put(image, int(p % size_t(preview.width)), int(p / size_t(preview.width)),
+            srgb8(glm::dvec3(targets[size_t(sample_of[p])])));
+    return image;
+  };
+  const bool content_aware = job.has(kStepContentAwareMapped);
+  auto renders = [&](const PreviewOptions& camera, const std::string& group,
+                     const std::string& suffix, const std::string& file_suffix,
+                     const std::vector<int32_t>& sample_of) {
+    add(group, "target" + suffix, "the texture mapped into the printer gamut, as it should look",
+        "previews/target" + file_suffix + ".png",
+        target_image(sample_of, job.conventional_targets));
+    if (content_aware)
+      add(group, "content-aware target" + suffix,
+          "the target the loop aimed at: thin parts mapped into the pair gamut of their thickness",
+          "previews/target_content_aware" + file_suffix + ".png",
+          target_image(sample_of, job.mapped_targets));
+    if (direct)
+      add(group, "direct" + suffix,
+          "predicted print of the direct mode (texture in a 0.1 mm shell)",
+          "previews/direct" + file_suffix + ".png",
+          preview_png(
+              render_preview(object, direct->medium, boundary, profile, camera, interrupter)));
+    add(group, mode + suffix, "predicted print of this job under uniform white light",
+        "previews/" + mode + file_suffix + ".png",
+        preview_png(
+            render_preview(object, printed.medium, boundary, profile, camera, interrupter)));
+  };
   const auto hits = preview_primary_hits(object, boundary, preview);
   const std::vector<int32_t> sample_of = pixel_samples(job, hits);
-  RgbImage target = blank(preview.width, preview.width, srgb8(preview.background));
-  for (size_t p = 0; p < sample_of.size(); ++p)
-    if (sample_of[p] >= 0)
-      put(target, int(p % size_t(preview.width)), int(p / size_t(preview.width)),
-          srgb8(glm::dvec3(job.mapped_targets[size_t(sample_of[p])])));
-  add("renders", "target", "the texture mapped into the printer gamut, as it should look",
-      "previews/target.png", target);
-  if (direct)
-    add("renders", "direct", "predicted print of the direct mode (texture in a 0.1 mm shell)",
-        "previews/direct.png",
-        preview_png(
-            render_preview(object, direct->medium, boundary, profile, preview, interrupter)));
-  add("renders", mode, "predicted print of this job under uniform white light",
-      "previews/" + mode + ".png",
-      preview_png(render_preview(object, printed.medium, boundary, profile, preview, interrupter)));
+  renders(preview, "renders", "", "", sample_of);
+  if (!job.thin.mostly_thick()) {
+    PreviewOptions behind = preview;
+    behind.azimuth_deg = preview.azimuth_deg + 180.0;
+    behind.elevation_deg = -preview.elevation_deg;
+    renders(behind, "renders, other side", " (other side)", "_other_side",
+            pixel_samples(job, preview_primary_hits(object, boundary, behind)));
+  }
 
   // Error maps: each pixel's sample's CIEDE2000 against the mapped target.
   auto error_map = [&](const SolutionEvaluation& e) {
@@ -203,6 +228,23 @@ void write_job_report_page(const std::filesystem::path& dir, JobState& job,
          "absorbing_share_0p5mm", 3);
   figure("share of absorbing voxels within 0.5 mm of the surface (direct mode)",
          "direct_absorbing_share_0p5mm", 3);
+  figure("thin surface samples (thinner than 3 mm)", "thin_samples", 0);
+  figure("voxels with further correspondences", "multi_connected_voxels", 0);
+  figure("targets moved by the content-aware mapping", "content_aware_moved", 0);
+  for (const char* face : {"front", "back"}) {
+    const std::string f(face);
+    const std::string imprint = "imprint_" + f, original = "mean_de2000_" + f + "_original";
+    const std::string direct_imprint = "direct_" + imprint, direct_original = "direct_" + original;
+    figure(("imprint of the other side on the " + f + " face (this job)").c_str(), imprint.c_str(),
+           3);
+    figure(("imprint of the other side on the " + f + " face (direct mode)").c_str(),
+           direct_imprint.c_str(), 3);
+    figure(("mean CIEDE2000 of the " + f + " face against the original target (this job)").c_str(),
+           original.c_str(), 2);
+    figure(
+        ("mean CIEDE2000 of the " + f + " face against the original target (direct mode)").c_str(),
+        direct_original.c_str(), 2);
+  }
   figure("iterations", "iterations", 0);
   figure("paths per sample, loop", "spp", 0);
   figure("paths per sample, report", "report_spp", 0);

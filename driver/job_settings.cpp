@@ -68,6 +68,11 @@ JobSettings job_settings_from_abi(const unscatter_job_settings& s) {
     if (s.report_spp > 0) settings.report_spp = s.report_spp;
     settings.report = s.report != 0;
   }
+  if (s.struct_size >=
+      offsetof(unscatter_job_settings, no_content_aware) + sizeof s.no_content_aware) {
+    settings.multi_connections = s.no_multi_connections == 0;
+    settings.content_aware = s.no_content_aware == 0;
+  }
   return settings;
 }
 

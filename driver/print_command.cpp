@@ -156,6 +156,12 @@ CLI::App* add_print_command(CLI::App& app, PrintArgs& args) {
                   "Continue a killed compensate job from its last finished iteration (the "
                   "checkpoint in OUT.partial/); refused when the model, profile or settings "
                   "differ");
+  print->add_flag("--no-multi-connections", args.no_multi_connections,
+                  "Thin parts: no further correspondences to the other sides and no secondary "
+                  "lightening passes (paper 5.2), the thick-part pipeline");
+  print->add_flag("--no-content-aware", args.no_content_aware,
+                  "Thin parts: no content-aware gamut mapping of the pairs of opposite colours "
+                  "(paper 6.2), the conventional mapping only");
   print->add_flag("--report", args.report,
                   "Predict and report also in direct mode (compensate always reports)");
   print->add_option("--units", args.units,
@@ -237,6 +243,8 @@ void fill_settings(const PrintArgs& args, const TrayFilePart* part, const std::s
   settings.noise_threshold = args.noise_threshold > 0.0 ? args.noise_threshold : -1.0;
   settings.report_spp = uint32_t(args.report_spp);
   settings.report = args.report ? 1 : 0;
+  settings.no_multi_connections = args.no_multi_connections ? 1 : 0;
+  settings.no_content_aware = args.no_content_aware ? 1 : 0;
   // Only a job of its own checkpoints into its folder; a tray's parts share one folder.
   settings.out_dir = checkpoints ? s.out.c_str() : nullptr;
   settings.resume = checkpoints && args.resume ? 1 : 0;

@@ -225,6 +225,24 @@ nlohmann::json PrintJob::quality_json() const {
     q["contrast_0p5mm"] = c ? nlohmann::json(*c) : nlohmann::json(nullptr);
     q["direct_contrast_0p5mm"] = d ? nlohmann::json(*d) : nlohmann::json(nullptr);
   }
+  // Thin parts: the other side's imprint on each face and each face against its original
+  // (unmapped) target (paper Fig. 12); null without thin faces looking up or down.
+  const JobState& job = *prepared_;
+  q["thin_samples"] = job.thin.thin_count();
+  q["multi_connected_voxels"] = job.multi_connected_voxels;
+  q["content_aware_moved"] = job.content_aware.moved_count;
+  for (const auto& [side, name] : {std::pair{1, "front"}, std::pair{-1, "back"}}) {
+    const FaceCrossTalk f = face_cross_talk(job, final.predicted, side);
+    const FaceCrossTalk d = face_cross_talk(job, direct.predicted, side);
+    const bool any = f.samples > 0;
+    q[std::string("imprint_") + name] = any ? nlohmann::json(f.imprint) : nlohmann::json(nullptr);
+    q[std::string("mean_de2000_") + name + "_original"] =
+        any ? nlohmann::json(f.mean_de2000_original) : nlohmann::json(nullptr);
+    q[std::string("direct_imprint_") + name] =
+        any ? nlohmann::json(d.imprint) : nlohmann::json(nullptr);
+    q[std::string("direct_mean_de2000_") + name + "_original"] =
+        any ? nlohmann::json(d.mean_de2000_original) : nlohmann::json(nullptr);
+  }
   q["absorbing_share_0p5mm"] = absorber_share_near_surface(*prepared_, profile_, final.medium, 0.5);
   q["direct_absorbing_share_0p5mm"] =
       absorber_share_near_surface(*prepared_, profile_, direct.medium, 0.5);
@@ -252,6 +270,9 @@ nlohmann::json settings_json(const JobSettings& s) {
           {"direct_shell_mm", s.direct_shell_mm},
           {"reference_export", s.reference_export},
           {"compensation_depth_mm", s.compensation_depth_mm},
+          {"multi_connections", s.multi_connections},
+          {"content_aware", s.content_aware},
+          {"thin_mm", s.thin_mm},
           {"refine",
            {{"iterations", s.refine.iterations},
             {"spp", s.refine.spp},

@@ -28,6 +28,43 @@ inline Scene make_box(glm::dvec3 size) {
   return box_scene(size);
 }
 
+/// A convex hexahedron from its 8 corners (bottom face 0-3, top face 4-7, each counter-clockwise
+/// seen from above), 12 triangles wound outward, white vertex colours.
+inline Scene make_hexahedron(const std::vector<glm::dvec3>& corners) {
+  Scene scene;
+  scene.source_path = "hexahedron";
+  for (const auto& p : corners) scene.positions.emplace_back(p);
+  scene.colors.assign(corners.size(), glm::vec3(1.0f));
+  glm::dvec3 centre(0.0);
+  for (const auto& p : corners) centre += p / double(corners.size());
+  const unsigned quads[6][4] = {{0, 3, 2, 1}, {4, 5, 6, 7}, {0, 1, 5, 4},
+                                {1, 2, 6, 5}, {2, 3, 7, 6}, {3, 0, 4, 7}};
+  for (const auto& q : quads)
+    for (const glm::uvec3 tri : {glm::uvec3(q[0], q[1], q[2]), glm::uvec3(q[0], q[2], q[3])}) {
+      const glm::dvec3 a = corners[tri.x], b = corners[tri.y], c = corners[tri.z];
+      const bool outward = glm::dot(glm::cross(b - a, c - a), (a + b + c) / 3.0 - centre) > 0.0;
+      scene.triangles.push_back(outward ? tri : glm::uvec3(tri.x, tri.z, tri.y));
+      scene.triangle_material.push_back(0);
+    }
+  scene.materials.push_back(SurfaceMaterial{});
+  return scene;
+}
+
+/// A wedge along x: `length` long, `width` wide (y), thickness (z) growing linearly from `thin`
+/// at x = 0 to `thick` at x = length.
+inline Scene make_wedge(double length, double width, double thin, double thick) {
+  Scene scene = make_hexahedron({{0, 0, 0},
+                                 {length, 0, 0},
+                                 {length, width, 0},
+                                 {0, width, 0},
+                                 {0, 0, thin},
+                                 {length, 0, thick},
+                                 {length, width, thick},
+                                 {0, width, thin}});
+  scene.source_path = "wedge";
+  return scene;
+}
+
 /// An icosphere of `radius` around `centre` with `subdivisions` levels (20 * 4^n triangles),
 /// outward winding and exact vertex normals.
 inline Scene make_icosphere(double radius, glm::dvec3 centre, int subdivisions) {

@@ -29,6 +29,8 @@ struct Correspondences {
   /// Further surface samples of voxels in thin parts (-1: none), parallel to `voxel` when
   /// computed; empty for the thick-part pipeline.
   std::vector<std::array<int32_t, kFurther>> further;
+  /// Distance from the voxel's centre to each further sample [mm], parallel to `further`.
+  std::vector<std::array<float, kFurther>> further_mm;
   double layer_mm = 0.0;  ///< iso-layer spacing (the solution voxel size)
 
   size_t size() const { return voxel.size(); }

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <array>
 #include <chrono>
+#include <cmath>
 
 #include "core/color/color.h"
 #include "core/common/quantile.h"
@@ -82,6 +83,62 @@ double michelson_contrast(const std::vector<glm::dvec3>& linear_rgb,
   light /= double(light_n);
   const double hi = std::max(dark, light), lo = std::min(dark, light);
   return hi + lo > 0.0 ? (hi - lo) / (hi + lo) : 0.0;
+}
+
+double imprint_correlation(const std::vector<glm::dvec3>& predicted,
+                           const std::vector<glm::dvec3>& aimed,
+                           const std::vector<glm::dvec3>& other) {
+  const size_t n = std::min({predicted.size(), aimed.size(), other.size()});
+  if (n == 0) return 0.0;
+  std::vector<double> rest, back;
+  for (int c = 0; c < 3; ++c) {
+    double mt = 0.0, mp = 0.0, mb = 0.0;
+    for (size_t i = 0; i < n; ++i) {
+      mt += aimed[i][c] / double(n);
+      mp += predicted[i][c] / double(n);
+      mb += other[i][c] / double(n);
+    }
+    double stt = 0.0, stp = 0.0;
+    for (size_t i = 0; i < n; ++i) {
+      stt += (aimed[i][c] - mt) * (aimed[i][c] - mt);
+      stp += (aimed[i][c] - mt) * (predicted[i][c] - mp);
+    }
+    const double slope = stt > 0.0 ? stp / stt : 0.0;
+    for (size_t i = 0; i < n; ++i) {
+      rest.push_back(predicted[i][c] - mp - slope * (aimed[i][c] - mt));
+      back.push_back(other[i][c] - mb);
+    }
+  }
+  double cov = 0.0, vr = 0.0, vb = 0.0;
+  for (size_t i = 0; i < rest.size(); ++i) {
+    cov += rest[i] * back[i];
+    vr += rest[i] * rest[i];
+    vb += back[i] * back[i];
+  }
+  return vr > 0.0 && vb > 0.0 ? cov / std::sqrt(vr * vb) : 0.0;
+}
+
+FaceCrossTalk face_cross_talk(const JobState& job, const std::vector<glm::dvec3>& predicted,
+                              int side) {
+  FaceCrossTalk out;
+  std::vector<glm::dvec3> prediction, aimed, other;
+  double sum = 0.0;
+  for (size_t s = 0; s < job.grid.samples.size() && s < predicted.size(); ++s) {
+    const SurfaceSample& sample = job.grid.samples[s];
+    if (job.thin.opposite.size() != job.grid.samples.size() || !job.thin.thin(s)) continue;
+    const int32_t o = job.thin.opposite[s];
+    if (o < 0 || double(side) * double(sample.normal.z) <= 0.5) continue;
+    prediction.push_back(predicted[s]);
+    aimed.push_back(glm::dvec3(job.mapped_targets[s]));
+    other.push_back(glm::dvec3(job.grid.samples[size_t(o)].target));
+    sum += ciede2000(linear_rgb_to_lab(glm::clamp(glm::dvec3(sample.target), 0.0, 1.0)),
+                     linear_rgb_to_lab(glm::clamp(predicted[s], 0.0, 1.0)));
+  }
+  out.samples = prediction.size();
+  if (out.samples == 0) return out;
+  out.imprint = imprint_correlation(prediction, aimed, other);
+  out.mean_de2000_original = sum / double(out.samples);
+  return out;
 }
 
 }  // namespace unscatter

@@ -49,4 +49,24 @@ double absorber_share_near_surface(const JobState& job, const PrinterProfile& pr
 double michelson_contrast(const std::vector<glm::dvec3>& linear_rgb,
                           const std::vector<double>& phase);
 
+/// The imprint of another image on a prediction: per channel, the part of `predicted` that the
+/// `aimed` target explains (its least-squares line) is removed; the rest, pooled over channels,
+/// is correlated with `other` (the image on the other side). 0 when either has no variance.
+/// The three vectors are parallel.
+double imprint_correlation(const std::vector<glm::dvec3>& predicted,
+                           const std::vector<glm::dvec3>& aimed,
+                           const std::vector<glm::dvec3>& other);
+
+/// Cross-talk on one face of a job's thin parts: its thin samples (ThinParts) that have an
+/// opposite sample and look up (side +1: normal z > 0.5 in the printer frame) or down (side -1).
+struct FaceCrossTalk {
+  size_t samples = 0;
+  /// imprint_correlation of the prediction, the mapped target the loop aimed at and the opposite
+  /// sample's original (texture) target.
+  double imprint = 0.0;
+  double mean_de2000_original = 0.0;  ///< CIEDE2000 against the original (unmapped) target
+};
+FaceCrossTalk face_cross_talk(const JobState& job, const std::vector<glm::dvec3>& predicted,
+                              int side);
+
 }  // namespace unscatter

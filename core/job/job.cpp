@@ -153,6 +153,41 @@ JobState prepare_job(Scene scene, const PrinterProfile& profile, const JobSettin
       compute_iso_layers(job.grid, job.scene, job.welded, *nearest, depth, 1.5 * h, interrupter);
   job.done |= kStepCorresponded;
 
+  // Thin parts (§5.2, §6.2): every mode measures them (the report's cross-talk figures); only
+  // the compensation acts on them.
+  job.conventional_targets = job.mapped_targets;
+  {
+    const MeshRays rays(job.scene);
+    const SampleLocator locator(job.grid);
+    interrupter.start("thin parts");
+    job.thin = find_thin_parts(job.grid, rays, locator, settings.thin_mm, interrupter);
+    interrupter.end();
+    job.done |= kStepThinParts;
+    const bool thin = job.thin.thin_count() > 0 && settings.mode == PrintMode::Compensate;
+    if (thin && settings.multi_connections) {
+      interrupter.start("multi-surface correspondences");
+      MultiSurfaceOptions options = settings.multi_surface;
+      options.seed = settings.seed;
+      job.multi_connected_voxels = compute_further_correspondences(
+          job.grid, rays, locator, job.thin, options, job.correspondences, interrupter);
+      interrupter.end();
+      job.done |= kStepMultiConnected;
+    }
+    if (thin && settings.content_aware) {
+      if (profile.pair_gamut.empty())
+        diagnostics.warn(profile.id +
+                         ": the profile has no pair gamut (calibration.pair_gamut; make one with "
+                         "`unscatter pair-gamut`): thin parts are mapped conventionally only");
+      else {
+        job.content_aware =
+            map_thin_pairs(job.grid, job.thin, profile.pair_gamut, job.gamut, job.mapped_targets,
+                           settings.content_aware_options, interrupter);
+        job.mapped_targets = job.content_aware.targets;
+        job.done |= kStepContentAwareMapped;
+      }
+    }
+  }
+
   interrupter.start("initialize");
   // Direct mode prints what the texture says, as printer software does; compensation starts
   // from the targets mapped into the gamut (§5.5).

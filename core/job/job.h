@@ -12,6 +12,9 @@
 
 #include "core/common/interrupter.h"
 #include "core/correspond/iso_layers.h"
+#include "core/correspond/multi_surface.h"
+#include "core/correspond/thin_parts.h"
+#include "core/gamut/content_aware.h"
 #include "core/gamut/printer_gamut.h"
 #include "core/halftone/printer_slices.h"
 #include "core/predict/boundary.h"
@@ -50,6 +53,14 @@ struct JobSettings {
   double direct_shell_mm = 0.1;  ///< colour shell depth of the direct mode and the initialization
   double compensation_depth_mm = 3.0;  ///< deepest iso-layer of the compensation (§5.2)
   RefineLoopSettings refine;           ///< the loop (compensate mode)
+  /// Thin parts (compensate mode): further correspondences to the other sides (§5.2) and their
+  /// secondary lightening passes; off: the thick-part pipeline.
+  bool multi_connections = true;
+  /// Thin parts (compensate mode, with a profile pair gamut): content-aware gamut mapping (§6.2).
+  bool content_aware = true;
+  double thin_mm = 3.0;  ///< a part is thin below this thickness (§6.2)
+  MultiSurfaceOptions multi_surface;
+  ContentAwareOptions content_aware_options;
   bool report = false;  ///< predict and report also in direct mode (compensate always does)
   std::uint64_t report_spp = 128;  ///< paths per sample and channel of the report's predictions
   /// Export as before the fast export (per-voxel sampling, level-6 PNGs): the same slice
@@ -69,6 +80,9 @@ enum JobStep : uint32_t {
   kStepCorresponded = 1u << 3,
   kStepInitialized = 1u << 4,
   kStepRefined = 1u << 5,
+  kStepThinParts = 1u << 6,       ///< thickness and opposite sample per surface sample
+  kStepMultiConnected = 1u << 7,  ///< further correspondences of thin parts
+  kStepContentAwareMapped = 1u << 8,
 };
 
 /// Every stage's output, under the stage's name.
@@ -84,9 +98,15 @@ struct JobState {
   SolutionGrid grid;  ///< geometry and surface samples (with the original targets)
   // gamut map
   PrinterGamut gamut;
-  std::vector<glm::vec3> mapped_targets;  ///< per surface sample, inside the printer gamut
+  /// Per surface sample, what the loop aims at: inside the printer gamut and, where content-aware
+  /// mapping ran, inside the pair gamut of thin parts.
+  std::vector<glm::vec3> mapped_targets;
+  std::vector<glm::vec3> conventional_targets;  ///< per sample: the printer gamut's clip only
   // correspond
   Correspondences correspondences;
+  ThinParts thin;                     ///< per surface sample
+  size_t multi_connected_voxels = 0;  ///< voxels with further correspondences
+  ContentAwareMapping content_aware;  ///< what the content-aware mapping moved (empty: not run)
   // the boundary the predictor walks against: built once, never changes between iterations
   std::unique_ptr<Boundary> boundary;
   // initialize, then refine

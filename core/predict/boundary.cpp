@@ -1,10 +1,12 @@
 #include "core/predict/boundary.h"
 
 #include <embree3/rtcore.h>
+
 #include <openvdb/tools/Count.h>
 #include <openvdb/tools/Interpolation.h>
 #include <openvdb/tools/VolumeToMesh.h>
 #include <tbb/parallel_for.h>
+#include "core/common/embree_ray.h"
 
 #include <algorithm>
 #include <array>
@@ -453,22 +455,7 @@ std::optional<BoundaryCrossing> Boundary::Impl::trace(const glm::dvec3& origin_m
   exiting.boundary = this;
   if (exiting_only) exiting.context.filter = Impl::keep_exiting_crossings;
   RTCIntersectContext& context = exiting.context;
-  RTCRayHit rayhit;
-  rayhit.ray.org_x = float(origin_mm.x);
-  rayhit.ray.org_y = float(origin_mm.y);
-  rayhit.ray.org_z = float(origin_mm.z);
-  rayhit.ray.dir_x = float(direction.x);
-  rayhit.ray.dir_y = float(direction.y);
-  rayhit.ray.dir_z = float(direction.z);
-  rayhit.ray.tnear = float(tnear);
-  rayhit.ray.tfar = std::isfinite(tmax) ? float(tmax) : std::numeric_limits<float>::infinity();
-  rayhit.ray.time = 0.0f;
-  rayhit.ray.mask = 0xFFFFFFFFu;
-  rayhit.ray.id = 0;
-  rayhit.ray.flags = 0;
-  rayhit.hit.geomID = RTC_INVALID_GEOMETRY_ID;
-  rayhit.hit.primID = RTC_INVALID_GEOMETRY_ID;
-  rayhit.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
+  RTCRayHit rayhit = embree_ray(origin_mm, direction, tnear, tmax);
   rtcIntersect1(b.scene, &context, &rayhit);
   if (rayhit.hit.geomID == RTC_INVALID_GEOMETRY_ID) return std::nullopt;
 

@@ -42,12 +42,18 @@ class LayerCarry {
 };
 
 // Lighten(D+, c): from the deepest iso-layer up to the surface; `sample_of(i)` is voxel i's
-// c-th correspondence (-1: none). Returns the residual left over at the surface.
-template <typename SampleOf>
+// c-th correspondence (-1: none) and `depth_of(i)` its distance to that sample's surface, below
+// which the compression stops. Returns what the sample's voxels could not take.
+template <typename SampleOf, typename DepthOf>
 std::vector<glm::dvec3> lighten(const Correspondences& k, const std::vector<glm::dvec3>& positive,
                                 const RefineParameters& parameters, SampleOf sample_of,
-                                SolutionValues& values) {
+                                DepthOf depth_of, SolutionValues& values) {
   LayerCarry carry(positive);
+  // What the voxels of each sample's last layer could not take: the excess the further sides
+  // get. Near the surface the carry passes everything on (so every shallow layer lightens), but
+  // what those layers took is spent, or a thin wall would lighten its other side by the whole
+  // residual again.
+  LayerCarry excess(positive);
   for (int z = k.layers() - 1; z >= 0; --z) {
     for (size_t i = k.layer_begin[size_t(z)]; i < k.layer_begin[size_t(z) + 1]; ++i) {
       const int32_t s = sample_of(i);
@@ -55,12 +61,14 @@ std::vector<glm::dvec3> lighten(const Correspondences& k, const std::vector<glm:
       const glm::dvec3 d = carry.carried(s);
       const glm::dvec3 v = glm::dvec3(values[i]) + d;
       // Compression: what a voxel cannot take travels on; near the surface all of it does.
-      carry.pass_on(s, k.depth_mm[i] >= parameters.compression_stop_mm ? clamp01(v - 1.0) : d);
+      carry.pass_on(s, depth_of(i) >= parameters.compression_stop_mm ? clamp01(v - 1.0) : d);
+      excess.pass_on(s, clamp01(v - 1.0));
       values[i] = glm::vec3(clamp01(v));
     }
     carry.end_layer();
+    excess.end_layer();
   }
-  return carry.take();
+  return excess.take();
 }
 
 // Darken(D-): from the surface down along the nearest correspondences.
@@ -90,16 +98,19 @@ void refine_solution(const Correspondences& correspondences,
     positive[s] = glm::max(residual[s], 0.0);
     negative[s] = glm::min(residual[s], 0.0);
   }
+  const Correspondences& k = correspondences;
   positive = lighten(
-      correspondences, positive, parameters, [&](size_t i) { return correspondences.nearest[i]; },
-      values);
-  darken(correspondences, negative, parameters, values);
-  // The secondary passes of thin parts: only once their correspondences exist (§5.2).
-  if (correspondences.further.size() == correspondences.size())
+      k, positive, parameters, [&](size_t i) { return k.nearest[i]; },
+      [&](size_t i) { return double(k.depth_mm[i]); }, values);
+  darken(k, negative, parameters, values);
+  // The secondary passes of thin parts (§5.2): what a side could not lighten on its own goes
+  // into the voxels of the other sides nearest to it first. "Near the surface" is near the
+  // further sample's side: a thin wall's voxels all lie within 0.25 mm of their nearest face.
+  if (k.further.size() == k.size() && k.further_mm.size() == k.size())
     for (int c = 0; c < Correspondences::kFurther; ++c)
       positive = lighten(
-          correspondences, positive, parameters,
-          [&](size_t i) { return correspondences.further[i][size_t(c)]; }, values);
+          k, positive, parameters, [&](size_t i) { return k.further[i][size_t(c)]; },
+          [&](size_t i) { return double(k.further_mm[i][size_t(c)]); }, values);
 }
 
 }  // namespace unscatter

@@ -13,6 +13,7 @@
 #include "core/color/color.h"
 #include "core/common/error.h"
 #include "core/common/quantile.h"
+#include "core/correspond/sample_filter.h"
 #include "core/predict/material_grid.h"
 #include "core/predict/surface_prediction.h"
 
@@ -39,73 +40,6 @@ class IterationInterrupter : public Interrupter {
  private:
   Interrupter& inner_;
   std::string prefix_, name_;
-};
-
-// Neighbours of each sample for the residual filter: samples whose voxels touch (26-
-// neighbourhood) and whose normals agree (so the two faces of a thin wall never mix), with
-// Gaussian weights of their voxel distance, normalized.
-struct ResidualFilter {
-  std::vector<size_t> begin;
-  std::vector<int32_t> neighbour;
-  std::vector<double> weight;
-
-  ResidualFilter(const SolutionGrid& grid, double sigma_voxels) {
-    const size_t n = grid.samples.size();
-    begin.assign(n + 1, 0);
-    if (!(sigma_voxels > 0.0)) {
-      for (size_t s = 0; s < n; ++s) {
-        neighbour.push_back(int32_t(s));
-        weight.push_back(1.0);
-        begin[s + 1] = neighbour.size();
-      }
-      return;
-    }
-    openvdb::Int32Grid::Ptr index = openvdb::Int32Grid::create(-1);
-    {
-      openvdb::Int32Grid::Accessor access(index->tree());
-      for (size_t s = 0; s < n; ++s) access.setValue(grid.samples[s].voxel, int32_t(s));
-    }
-    openvdb::Int32Grid::ConstAccessor access(index->tree());
-    for (size_t s = 0; s < n; ++s) {
-      const SurfaceSample& me = grid.samples[s];
-      const size_t first = neighbour.size();
-      double total = 0.0;
-      for (int dz = -1; dz <= 1; ++dz)
-        for (int dy = -1; dy <= 1; ++dy)
-          for (int dx = -1; dx <= 1; ++dx) {
-            const int32_t t = access.getValue(me.voxel.offsetBy(dx, dy, dz));
-            if (t < 0 || glm::dot(grid.samples[size_t(t)].normal, me.normal) < 0.5f) continue;
-            const double d2 = double(dx * dx + dy * dy + dz * dz);
-            const double w = std::exp(-0.5 * d2 / (sigma_voxels * sigma_voxels));
-            neighbour.push_back(t);
-            weight.push_back(w);
-            total += w;
-          }
-      for (size_t i = first; i < neighbour.size(); ++i) weight[i] /= total;
-      begin[s + 1] = neighbour.size();
-    }
-  }
-
-  std::vector<glm::dvec3> apply(const std::vector<glm::dvec3>& residual) const {
-    std::vector<glm::dvec3> out(residual.size(), glm::dvec3(0.0));
-    for (size_t s = 0; s < residual.size(); ++s)
-      for (size_t i = begin[s]; i < begin[s + 1]; ++i)
-        out[s] += weight[i] * residual[size_t(neighbour[i])];
-    return out;
-  }
-
-  // The standard error of the filtered value from the samples' own (independent) errors.
-  std::vector<glm::dvec3> apply_to_stderr(const std::vector<glm::dvec3>& stderr_of_mean) const {
-    std::vector<glm::dvec3> out(stderr_of_mean.size(), glm::dvec3(0.0));
-    for (size_t s = 0; s < stderr_of_mean.size(); ++s) {
-      for (size_t i = begin[s]; i < begin[s + 1]; ++i) {
-        const glm::dvec3& e = stderr_of_mean[size_t(neighbour[i])];
-        out[s] += weight[i] * weight[i] * e * e;
-      }
-      out[s] = glm::sqrt(out[s]);
-    }
-    return out;
-  }
 };
 
 }  // namespace
@@ -137,7 +71,7 @@ void run_refine_loop(const SolutionGrid& grid, const Correspondences& correspond
                 std::to_string(grid.samples.size()) + " surface samples");
   if (state.values.size() != correspondences.size())
     throw Error("refine: the solution does not match the correspondences");
-  const ResidualFilter filter(grid, settings.residual_sigma_voxels);
+  const SampleFilter filter(grid, settings.residual_sigma_voxels);
   HalftoneOptions halftone;  // the solution decides every voxel: no fixed shell
   while (!state.finished) {
     const int it = state.next_iteration;

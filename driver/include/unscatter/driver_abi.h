@@ -117,6 +117,10 @@ typedef struct unscatter_job_settings {
   /* The loop's soft threshold on the residual, in standard errors of the prediction (default
    * 1.5; < 0: none, so noise reaches the update; compare the two). */
   double noise_threshold;
+  /* Thin parts (compensate mode): non-zero turns off the multi-surface correspondences and their
+   * secondary lightening passes (paper 5.2), or the content-aware gamut mapping (paper 6.2). */
+  int32_t no_multi_connections;
+  int32_t no_content_aware;
 } unscatter_job_settings;
 
 /* An image for in-memory meshes: 8-bit sRGB, row 0 at the top, 3 or 4 channels (alpha is
