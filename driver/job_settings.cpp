@@ -70,7 +70,7 @@ JobSettings job_settings_from_abi(const unscatter_job_settings& s) {
   }
   if (s.struct_size >=
       offsetof(unscatter_job_settings, no_content_aware) + sizeof s.no_content_aware) {
-    settings.multi_connections = s.no_multi_connections == 0;
+    settings.multi_connections = s.multi_connections != 0;
     settings.content_aware = s.no_content_aware == 0;
   }
   return settings;

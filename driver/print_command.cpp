@@ -156,9 +156,10 @@ CLI::App* add_print_command(CLI::App& app, PrintArgs& args) {
                   "Continue a killed compensate job from its last finished iteration (the "
                   "checkpoint in OUT.partial/); refused when the model, profile or settings "
                   "differ");
-  print->add_flag("--no-multi-connections", args.no_multi_connections,
-                  "Thin parts: no further correspondences to the other sides and no secondary "
-                  "lightening passes (paper 5.2), the thick-part pipeline");
+  print->add_flag("--multi-connections,!--no-multi-connections", args.multi_connections,
+                  "Thin parts: further correspondences to the other sides and Algorithm 1's "
+                  "secondary lightening passes over them (paper 5.2); off by default: on the "
+                  "two-sided charts they raised the cross-talk (BENCHMARKS.md)");
   print->add_flag("--no-content-aware", args.no_content_aware,
                   "Thin parts: no content-aware gamut mapping of the pairs of opposite colours "
                   "(paper 6.2), the conventional mapping only");
@@ -243,7 +244,7 @@ void fill_settings(const PrintArgs& args, const TrayFilePart* part, const std::s
   settings.noise_threshold = args.noise_threshold > 0.0 ? args.noise_threshold : -1.0;
   settings.report_spp = uint32_t(args.report_spp);
   settings.report = args.report ? 1 : 0;
-  settings.no_multi_connections = args.no_multi_connections ? 1 : 0;
+  settings.multi_connections = args.multi_connections ? 1 : 0;
   settings.no_content_aware = args.no_content_aware ? 1 : 0;
   // Only a job of its own checkpoints into its folder; a tray's parts share one folder.
   settings.out_dir = checkpoints ? s.out.c_str() : nullptr;

@@ -35,8 +35,8 @@ struct PrintArgs {
   double noise_threshold = 1.5;
   uint64_t report_spp = 128;
   bool report = false;
-  bool no_multi_connections = false;  ///< --no-multi-connections
-  bool no_content_aware = false;      ///< --no-content-aware
+  bool multi_connections = false;  ///< --multi-connections / --no-multi-connections
+  bool no_content_aware = false;   ///< --no-content-aware
   bool resume = false;
   double size_mm = 0.0;
   std::string up = "y";

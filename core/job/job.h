@@ -54,8 +54,9 @@ struct JobSettings {
   double compensation_depth_mm = 3.0;  ///< deepest iso-layer of the compensation (§5.2)
   RefineLoopSettings refine;           ///< the loop (compensate mode)
   /// Thin parts (compensate mode): further correspondences to the other sides (§5.2) and their
-  /// secondary lightening passes; off: the thick-part pipeline.
-  bool multi_connections = true;
+  /// secondary lightening passes; off (the default: on the two-sided charts they raised the
+  /// cross-talk, BENCHMARKS.md): the thick-part pipeline.
+  bool multi_connections = false;
   /// Thin parts (compensate mode, with a profile pair gamut): content-aware gamut mapping (§6.2).
   bool content_aware = true;
   double thin_mm = 3.0;  ///< a part is thin below this thickness (§6.2)

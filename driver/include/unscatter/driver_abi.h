@@ -117,9 +117,11 @@ typedef struct unscatter_job_settings {
   /* The loop's soft threshold on the residual, in standard errors of the prediction (default
    * 1.5; < 0: none, so noise reaches the update; compare the two). */
   double noise_threshold;
-  /* Thin parts (compensate mode): non-zero turns off the multi-surface correspondences and their
-   * secondary lightening passes (paper 5.2), or the content-aware gamut mapping (paper 6.2). */
-  int32_t no_multi_connections;
+  /* Thin parts (compensate mode). multi_connections non-zero: further correspondences to the
+   * other sides and their secondary lightening passes (paper 5.2); off by default, because on
+   * the two-sided charts they raised the cross-talk (BENCHMARKS.md). no_content_aware non-zero:
+   * no content-aware gamut mapping (paper 6.2), which is on by default. */
+  int32_t multi_connections;
   int32_t no_content_aware;
 } unscatter_job_settings;
 
