@@ -153,10 +153,10 @@ JobState prepare_job(Scene scene, const PrinterProfile& profile, const JobSettin
       compute_iso_layers(job.grid, job.scene, job.welded, *nearest, depth, 1.5 * h, interrupter);
   job.done |= kStepCorresponded;
 
-  // Thin parts (§5.2, §6.2): every mode measures them (the report's cross-talk figures); only
-  // the compensation acts on them.
+  // Thin parts (§5.2, §6.2): every job that reports measures them (the report's cross-talk
+  // figures); only the compensation acts on them. A direct job without a report skips the rays.
   job.conventional_targets = job.mapped_targets;
-  {
+  if (compensate || settings.report) {
     const MeshRays rays(job.scene);
     const SampleLocator locator(job.grid);
     interrupter.start("thin parts");

@@ -105,7 +105,7 @@ struct JobState {
   std::vector<glm::vec3> conventional_targets;  ///< per sample: the printer gamut's clip only
   // correspond
   Correspondences correspondences;
-  ThinParts thin;                     ///< per surface sample
+  ThinParts thin;  ///< per surface sample; empty for a direct job without a report
   size_t multi_connected_voxels = 0;  ///< voxels with further correspondences
   ContentAwareMapping content_aware;  ///< what the content-aware mapping moved (empty: not run)
   // the boundary the predictor walks against: built once, never changes between iterations
