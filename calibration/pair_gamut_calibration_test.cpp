@@ -14,16 +14,7 @@
 namespace unscatter {
 namespace {
 namespace fs = std::filesystem;
-
-class StageCounter : public Interrupter {
- public:
-  explicit StageCounter(int stop_after = -1) : stop_after_(stop_after) {}
-  void start(const char*) override { ++started_; }
-  bool wasInterrupted(int) override { return stop_after_ >= 0 && started_ > stop_after_; }
-
- private:
-  int stop_after_, started_ = 0;
-};
+using testing::StageCounter;
 
 PairGamutOptions reduced() {
   PairGamutOptions o;

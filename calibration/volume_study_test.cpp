@@ -14,6 +14,7 @@
 namespace unscatter {
 namespace {
 namespace fs = std::filesystem;
+using testing::StageCounter;
 
 // The reduced study the suite runs (and whose report is committed in calibration/data/).
 VolumeStudyOptions reduced(const fs::path& out) {
@@ -34,18 +35,6 @@ const VolumeStudyResult& find(const std::vector<VolumeStudyResult>& results,
     if (r.name == name) return r;
   throw Error("no case " + name);
 }
-
-// Counts the stages started; asks to stop once more than `stop_after` have (never when < 0).
-class StageCounter : public Interrupter {
- public:
-  explicit StageCounter(int stop_after = -1) : stop_after_(stop_after) {}
-  void start(const char*) override { ++started_; }
-  bool wasInterrupted(int) override { return stop_after_ >= 0 && started_ > stop_after_; }
-  int started() const { return started_; }
-
- private:
-  int stop_after_, started_ = 0;
-};
 
 TEST(VolumeStudy, ReducedStudyShowsThePapersFindings) {
   const fs::path out = fs::path(::testing::TempDir()) / "volume_study_reduced";

@@ -8,6 +8,7 @@
 #include <glm/geometric.hpp>
 
 #include "core/color/color.h"
+#include "core/correspond/thin_parts.h"
 #include "core/predict/preview.h"
 #include "formats/report_html.h"
 
@@ -45,35 +46,11 @@ RgbImage preview_png(const PreviewImage& preview) {
 }
 
 // The surface sample closest to each pixel's primary hit (on the coat, just outside the mesh).
-std::vector<int32_t> pixel_samples(const JobState& job,
+std::vector<int32_t> pixel_samples(const SampleLocator& locator,
                                    const std::vector<std::optional<glm::dvec3>>& hits) {
-  openvdb::Int32Grid::Ptr index = openvdb::Int32Grid::create(-1);
-  {
-    openvdb::Int32Grid::Accessor access(index->tree());
-    for (size_t s = 0; s < job.grid.samples.size(); ++s)
-      access.setValue(job.grid.samples[s].voxel, int32_t(s));
-  }
-  openvdb::Int32Grid::ConstAccessor access(index->tree());
-  const double h = job.grid.voxel_mm;
   std::vector<int32_t> out(hits.size(), -1);
-  for (size_t p = 0; p < hits.size(); ++p) {
-    if (!hits[p]) continue;
-    const glm::dvec3 q = *hits[p];
-    const openvdb::Coord c(int(std::lround(q.x / h)), int(std::lround(q.y / h)),
-                           int(std::lround(q.z / h)));
-    double best = std::numeric_limits<double>::max();
-    for (int dz = -3; dz <= 3; ++dz)
-      for (int dy = -3; dy <= 3; ++dy)
-        for (int dx = -3; dx <= 3; ++dx) {
-          const int32_t s = access.getValue(c.offsetBy(dx, dy, dz));
-          if (s < 0) continue;
-          const double d = glm::length(glm::dvec3(job.grid.samples[size_t(s)].position) - q);
-          if (d < best) {
-            best = d;
-            out[p] = s;
-          }
-        }
-  }
+  for (size_t p = 0; p < hits.size(); ++p)
+    if (hits[p]) out[p] = locator.closest(*hits[p], glm::dvec3(0.0), glm::dvec3(0.0), 3);
   return out;
 }
 
@@ -179,14 +156,15 @@ void write_job_report_page(const std::filesystem::path& dir, JobState& job,
             render_preview(object, printed.medium, boundary, profile, camera, interrupter)));
   };
   const auto hits = preview_primary_hits(object, boundary, preview);
-  const std::vector<int32_t> sample_of = pixel_samples(job, hits);
+  const SampleLocator locator(job.grid);
+  const std::vector<int32_t> sample_of = pixel_samples(locator, hits);
   renders(preview, "renders", "", "", sample_of);
   if (!job.thin.mostly_thick()) {
     PreviewOptions behind = preview;
     behind.azimuth_deg = preview.azimuth_deg + 180.0;
     behind.elevation_deg = -preview.elevation_deg;
     renders(behind, "renders, other side", " (other side)", "_other_side",
-            pixel_samples(job, preview_primary_hits(object, boundary, behind)));
+            pixel_samples(locator, preview_primary_hits(object, boundary, behind)));
   }
 
   // Error maps: each pixel's sample's CIEDE2000 against the mapped target.

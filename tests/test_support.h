@@ -8,6 +8,7 @@
 
 #include <gtest/gtest.h>
 
+#include "core/common/interrupter.h"
 #include "core/job/job.h"
 #include "core/predict/material_grid.h"
 #include "core/profile/printer_profile.h"
@@ -60,6 +61,19 @@ void expect_loads_or_input_error(const std::filesystem::path& file, const std::s
 /// Loads `file` as a model and expects a one-line InputError that starts with the file's name
 /// and contains `expected` (the element and the problem). For readers' bad-input cases.
 void expect_model_error(const std::filesystem::path& file, const std::string& expected);
+
+/// An interrupter that counts the stages started and asks to stop once more than `stop_after`
+/// have (never when < 0): how a test stops a long job inside a chosen stage.
+class StageCounter : public Interrupter {
+ public:
+  explicit StageCounter(int stop_after = -1) : stop_after_(stop_after) {}
+  void start(const char*) override { ++started_; }
+  bool wasInterrupted(int) override { return stop_after_ >= 0 && started_ > stop_after_; }
+  int started() const { return started_; }
+
+ private:
+  int stop_after_, started_ = 0;
+};
 
 /// A shipped profile (e.g. "j750") as `print --profile` finds it, ready to print.
 PrinterProfile shipped_profile(const std::string& name);

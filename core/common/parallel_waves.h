@@ -9,6 +9,7 @@
 
 #include <algorithm>
 #include <cstdint>
+#include <optional>
 #include <string>
 
 #include "core/common/error.h"
@@ -42,6 +43,26 @@ void parallel_for_in_waves(std::uint64_t count, std::uint64_t wave, Interrupter&
       run_wave();
     if (interrupter.wasInterrupted(int(100 * last / count))) throw CancelledError(cancelled);
   }
+}
+
+/// One stage of work(i) for i in [0, count) on `threads` threads (0: the current arena's),
+/// between interrupter.start(stage) and end() (end() also when cancelled), in waves of four
+/// items per thread (at least 8); the wave size only affects scheduling.
+template <class Work>
+void parallel_stage_in_waves(std::uint64_t count, int threads, Interrupter& interrupter,
+                             const char* stage, const std::string& cancelled, Work&& work) {
+  std::optional<tbb::task_arena> arena;
+  if (threads > 0) arena.emplace(threads);
+  const int concurrency = arena ? threads : tbb::this_task_arena::max_concurrency();
+  interrupter.start(stage);
+  try {
+    parallel_for_in_waves(count, std::uint64_t(std::max(8, 4 * concurrency)), interrupter,
+                          cancelled, work, arena ? &*arena : nullptr);
+  } catch (const CancelledError&) {
+    interrupter.end();
+    throw;
+  }
+  interrupter.end();
 }
 
 }  // namespace unscatter

@@ -3,6 +3,7 @@
 #include <embree3/rtcore.h>
 
 #include "core/common/embree_ray.h"
+#include "core/common/embree_scene.h"
 
 #include <glm/geometric.hpp>
 #include <string>
@@ -17,18 +18,7 @@ struct MeshRays::Impl {
   std::vector<float> vertices;
   std::vector<uint32_t> indices;
   std::vector<glm::dvec3> normals;  ///< per triangle, by winding
-  RTCDevice device = nullptr;
-  RTCScene scene = nullptr;
-  std::string embree_error;
-
-  ~Impl() {
-    if (scene) rtcReleaseScene(scene);
-    if (device) rtcReleaseDevice(device);
-  }
-  static void record_error(void* user, RTCError code, const char* message) {
-    static_cast<Impl*>(user)->embree_error =
-        "Embree error " + std::to_string(int(code)) + ": " + (message ? message : "");
-  }
+  EmbreeTriangleScene embree;
 };
 
 MeshRays::MeshRays(const Scene& mesh) : impl_(std::make_unique<Impl>()) {
@@ -46,21 +36,9 @@ MeshRays::MeshRays(const Scene& mesh) : impl_(std::make_unique<Impl>()) {
     const double length = glm::length(n);
     m.normals.push_back(length > 0.0 ? n / length : glm::dvec3(0.0));
   }
-  m.device = rtcNewDevice(nullptr);
-  if (!m.device) throw Error("mesh rays: cannot create an Embree device");
-  rtcSetDeviceErrorFunction(m.device, Impl::record_error, &m);
-  m.scene = rtcNewScene(m.device);
-  rtcSetSceneFlags(m.scene, RTC_SCENE_FLAG_ROBUST);
-  RTCGeometry geometry = rtcNewGeometry(m.device, RTC_GEOMETRY_TYPE_TRIANGLE);
-  rtcSetSharedGeometryBuffer(geometry, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3,
-                             m.vertices.data(), 0, 3 * sizeof(float), mesh.positions.size());
-  rtcSetSharedGeometryBuffer(geometry, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, m.indices.data(),
-                             0, 3 * sizeof(uint32_t), mesh.triangles.size());
-  rtcCommitGeometry(geometry);
-  rtcAttachGeometry(m.scene, geometry);
-  rtcReleaseGeometry(geometry);
-  rtcCommitScene(m.scene);
-  if (!m.embree_error.empty()) throw Error(mesh.source_path + ": " + m.embree_error);
+  m.embree = EmbreeTriangleScene(mesh.source_path + ": mesh rays", m.vertices.data(),
+                                 mesh.positions.size(), m.indices.data(), mesh.triangles.size(),
+                                 RTC_SCENE_FLAG_ROBUST);
 }
 
 MeshRays::~MeshRays() = default;
@@ -72,7 +50,7 @@ std::optional<MeshHit> MeshRays::intersect(const glm::dvec3& origin_mm, const gl
   RTCIntersectContext context;
   rtcInitIntersectContext(&context);
   RTCRayHit rayhit = embree_ray(origin_mm, direction, tnear, tmax);
-  rtcIntersect1(impl_->scene, &context, &rayhit);
+  rtcIntersect1(impl_->embree.scene(), &context, &rayhit);
   if (rayhit.hit.geomID == RTC_INVALID_GEOMETRY_ID) return std::nullopt;
   MeshHit hit;
   hit.distance = double(rayhit.ray.tfar);

@@ -25,11 +25,7 @@ SampleFilter::SampleFilter(const SolutionGrid& grid, double sigma_voxels) {
       moment_flat += w * double(dx * dx);
     }
   pass_variance_ = moment_flat / total_flat;
-  openvdb::Int32Grid::Ptr index = openvdb::Int32Grid::create(-1);
-  {
-    openvdb::Int32Grid::Accessor access(index->tree());
-    for (size_t s = 0; s < n; ++s) access.setValue(grid.samples[s].voxel, int32_t(s));
-  }
+  const openvdb::Int32Grid::Ptr index = grid.sample_index();
   openvdb::Int32Grid::ConstAccessor access(index->tree());
   for (size_t s = 0; s < n; ++s) {
     const SurfaceSample& me = grid.samples[s];

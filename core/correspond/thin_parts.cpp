@@ -8,12 +8,7 @@
 
 namespace unscatter {
 
-SampleLocator::SampleLocator(const SolutionGrid& grid)
-    : grid_(grid), index_(openvdb::Int32Grid::create(-1)) {
-  openvdb::Int32Grid::Accessor access(index_->tree());
-  for (size_t s = 0; s < grid.samples.size(); ++s)
-    access.setValue(grid.samples[s].voxel, int32_t(s));
-}
+SampleLocator::SampleLocator(const SolutionGrid& grid) : grid_(grid), index_(grid.sample_index()) {}
 
 int32_t SampleLocator::closest(const glm::dvec3& point_mm, const glm::dvec3& facing,
                                const glm::dvec3& away_from, int radius_voxels) const {

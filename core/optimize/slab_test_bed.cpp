@@ -10,6 +10,7 @@
 
 #include "core/common/error.h"
 #include "core/common/parallel_waves.h"
+#include "core/common/sample_mean.h"
 #include "core/predict/slab.h"
 
 namespace unscatter {
@@ -193,27 +194,15 @@ TestBedPrediction predict_test_bed(const SlabTestBed& bed, const AlbedoVolume& v
       sum += w;
       sum2 += w * w;
     }
-    const double n = double(options.spp);
-    const double mean = sum / n;
-    const double variance = std::max(0.0, (sum2 - sum * mean) / (n - 1.0));
-    result.appearance[size_t(s)][c] = mean / bed.white_reflectance;
-    result.appearance_stderr[size_t(s)][c] = std::sqrt(variance / n) / bed.white_reflectance;
+    const SampleMean m = sample_mean(sum, sum2, double(options.spp));
+    result.appearance[size_t(s)][c] = m.mean / bed.white_reflectance;
+    result.appearance_stderr[size_t(s)][c] = m.standard_error / bed.white_reflectance;
     if (row)
       for (size_t v = 0; v < voxels; ++v) row[v] *= scale;
   };
 
-  std::optional<tbb::task_arena> arena;
-  if (options.threads > 0) arena.emplace(options.threads);
-  const int concurrency = arena ? options.threads : tbb::this_task_arena::max_concurrency();
-  interrupter.start("test bed");
-  try {
-    parallel_for_in_waves(items, std::uint64_t(std::max(8, 4 * concurrency)), interrupter,
-                          "test bed prediction cancelled", run_item, arena ? &*arena : nullptr);
-  } catch (const CancelledError&) {
-    interrupter.end();
-    throw;
-  }
-  interrupter.end();
+  parallel_stage_in_waves(items, options.threads, interrupter, "test bed",
+                          "test bed prediction cancelled", run_item);
   for (const TransportCounters& counters : item_counters) result.counters += counters;
   result.seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();

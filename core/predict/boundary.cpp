@@ -7,6 +7,7 @@
 #include <openvdb/tools/VolumeToMesh.h>
 #include <tbb/parallel_for.h>
 #include "core/common/embree_ray.h"
+#include "core/common/embree_scene.h"
 
 #include <algorithm>
 #include <array>
@@ -30,14 +31,7 @@ struct Boundary::Impl {
   std::vector<float> vertices;
   std::vector<uint32_t> indices;
   glm::dvec3 lo{0.0}, hi{0.0};
-  RTCDevice device = nullptr;
-  RTCScene scene = nullptr;
-  std::string embree_error;
-
-  ~Impl() {
-    if (scene) rtcReleaseScene(scene);
-    if (device) rtcReleaseDevice(device);
-  }
+  EmbreeTriangleScene embree;
 
   glm::dvec3 vertex(uint32_t v) const {
     const float* p = &vertices[size_t(v) * 3];
@@ -130,14 +124,6 @@ struct Boundary::Impl {
   }
 
   void build_clearance_table(double max_cells);
-
-  // Keeps Embree's first error for the exception the constructor throws.
-  static void record_error(void* user, RTCError code, const char* message) {
-    auto* impl = static_cast<Impl*>(user);
-    if (impl->embree_error.empty())
-      impl->embree_error =
-          "Embree error " + std::to_string(int(code)) + ": " + (message ? message : "(no message)");
-  }
 
   // (v1 - v0) x (v2 - v0) of triangle t: outward, with twice its area as length.
   glm::dvec3 area_normal(uint32_t t) const {
@@ -400,26 +386,10 @@ Boundary::Boundary(const SolutionGrid& grid, double coat_mm, Interrupter& interr
   if (volume6 < 0.0)
     for (size_t t = 0; t < b.indices.size(); t += 3) std::swap(b.indices[t + 1], b.indices[t + 2]);
 
-  b.device = rtcNewDevice(nullptr);
-  if (!b.device)
-    throw Error("boundary: cannot create an Embree device (error " +
-                std::to_string(int(rtcGetDeviceError(nullptr))) + ")");
-  rtcSetDeviceErrorFunction(b.device, Impl::record_error, &b);
-  b.scene = rtcNewScene(b.device);
-  rtcSetSceneFlags(b.scene,
-                   RTCSceneFlags(RTC_SCENE_FLAG_ROBUST | RTC_SCENE_FLAG_CONTEXT_FILTER_FUNCTION));
-  rtcSetSceneBuildQuality(b.scene, RTC_BUILD_QUALITY_HIGH);
-  RTCGeometry geometry = rtcNewGeometry(b.device, RTC_GEOMETRY_TYPE_TRIANGLE);
-  rtcSetGeometryBuildQuality(geometry, RTC_BUILD_QUALITY_HIGH);
-  rtcSetSharedGeometryBuffer(geometry, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3,
-                             b.vertices.data(), 0, 3 * sizeof(float), points.size());
-  rtcSetSharedGeometryBuffer(geometry, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, b.indices.data(),
-                             0, 3 * sizeof(uint32_t), b.indices.size() / 3);
-  rtcCommitGeometry(geometry);
-  rtcAttachGeometry(b.scene, geometry);
-  rtcReleaseGeometry(geometry);
-  rtcCommitScene(b.scene);
-  if (!b.embree_error.empty()) throw Error("boundary: " + b.embree_error);
+  b.embree = EmbreeTriangleScene(
+      "boundary", b.vertices.data(), points.size(), b.indices.data(), b.indices.size() / 3,
+      RTCSceneFlags(RTC_SCENE_FLAG_ROBUST | RTC_SCENE_FLAG_CONTEXT_FILTER_FUNCTION),
+      RTC_BUILD_QUALITY_HIGH);
   if (interrupter.wasInterrupted()) throw CancelledError("cancelled while building the boundary");
   b.build_clearance_table(32.0e6);
   // Past the band the field holds its most negative value (or minus the background).
@@ -456,7 +426,7 @@ std::optional<BoundaryCrossing> Boundary::Impl::trace(const glm::dvec3& origin_m
   if (exiting_only) exiting.context.filter = Impl::keep_exiting_crossings;
   RTCIntersectContext& context = exiting.context;
   RTCRayHit rayhit = embree_ray(origin_mm, direction, tnear, tmax);
-  rtcIntersect1(b.scene, &context, &rayhit);
+  rtcIntersect1(b.embree.scene(), &context, &rayhit);
   if (rayhit.hit.geomID == RTC_INVALID_GEOMETRY_ID) return std::nullopt;
 
   BoundaryCrossing hit;

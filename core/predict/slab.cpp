@@ -10,6 +10,7 @@
 
 #include "core/common/error.h"
 #include "core/common/parallel_waves.h"
+#include "core/common/sample_mean.h"
 
 namespace unscatter {
 namespace {
@@ -31,13 +32,6 @@ struct BlockSums {
 double value_for(const std::vector<double>& values, int channel, const char* what, size_t layer) {
   if (values.empty()) throw Error("slab layer " + std::to_string(layer + 1) + " has no " + what);
   return values.size() == 1 ? values[0] : values[size_t(channel)];
-}
-
-// Mean and standard error of the mean from a sum and a sum of squares over n samples.
-std::pair<double, double> mean_stderr(double sum, double sum2, double n) {
-  const double mean = sum / n;
-  const double variance = std::max(0.0, (sum2 - sum * mean) / (n - 1.0));
-  return {mean, std::sqrt(variance / n)};
 }
 
 // Walks the paths [begin, end) of one channel.
@@ -190,20 +184,9 @@ SlabResult predict_slab(const SlabSpec& spec, const SlabOptions& options,
   };
 
   // Waves of blocks between which the calling thread reports progress and may cancel (the
-  // interrupter is only ever called from this thread). The wave size only affects scheduling.
-  std::optional<tbb::task_arena> arena;
-  if (options.threads > 0) arena.emplace(options.threads);
-  const int concurrency = arena ? options.threads : tbb::this_task_arena::max_concurrency();
-  const std::uint64_t wave = std::uint64_t(std::max(8, 4 * concurrency));
-  interrupter.start("slab");
-  try {
-    parallel_for_in_waves(blocks, wave, interrupter, "slab prediction cancelled", run_item,
-                          arena ? &*arena : nullptr);
-  } catch (const CancelledError&) {
-    interrupter.end();
-    throw;
-  }
-  interrupter.end();
+  // interrupter is only ever called from this thread).
+  parallel_stage_in_waves(blocks, options.threads, interrupter, "slab", "slab prediction cancelled",
+                          run_item);
 
   // Fixed-order reduction.
   SlabResult result;
@@ -220,9 +203,9 @@ SlabResult predict_slab(const SlabSpec& spec, const SlabOptions& options,
       total.all2 += s.all2;
       result.counters += s.counters;
     }
-    const auto [top, top_se] = mean_stderr(total.top, total.top2, n);
-    const auto [bottom, bottom_se] = mean_stderr(total.bottom, total.bottom2, n);
-    const auto [all, all_se] = mean_stderr(total.top + total.bottom, total.all2, n);
+    const auto [top, top_se] = sample_mean(total.top, total.top2, n);
+    const auto [bottom, bottom_se] = sample_mean(total.bottom, total.bottom2, n);
+    const auto [all, all_se] = sample_mean(total.top + total.bottom, total.all2, n);
     result.reflectance_top.push_back(top);
     result.reflectance_top_stderr.push_back(top_se);
     result.reflectance_all.push_back(all);

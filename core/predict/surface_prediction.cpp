@@ -8,6 +8,7 @@
 
 #include "core/common/error.h"
 #include "core/common/parallel_waves.h"
+#include "core/common/sample_mean.h"
 #include "core/predict/print_walk.h"
 
 namespace unscatter {
@@ -53,11 +54,9 @@ SurfacePrediction predict_surface_samples(const SolutionGrid& grid, const Materi
           sum += w;
           sum2 += w * w;
         }
-        const double count = double(options.spp);
-        const double mean = sum / count;
-        const double variance = std::max(0.0, (sum2 - sum * mean) / (count - 1.0));
-        result.mean[s][c] = mean;
-        result.stderr_of_mean[s][c] = std::sqrt(variance / count);
+        const SampleMean m = sample_mean(sum, sum2, double(options.spp));
+        result.mean[s][c] = m.mean;
+        result.stderr_of_mean[s][c] = m.standard_error;
       }
     }
   };

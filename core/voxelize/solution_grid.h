@@ -39,6 +39,9 @@ struct SolutionGrid {
   openvdb::CoordBBox band_bounds() const;
   /// The original (texture) target of every sample, in sample order.
   std::vector<glm::vec3> targets() const;
+  /// Each sample's index at its surface voxel, -1 (the background) elsewhere: how samples are
+  /// found near a point.
+  openvdb::Int32Grid::Ptr sample_index() const;
 };
 
 /// Class of a signed distance for voxel size h: |d| <= h/2 is surface.

@@ -40,6 +40,13 @@ std::vector<glm::vec3> SolutionGrid::targets() const {
   return out;
 }
 
+openvdb::Int32Grid::Ptr SolutionGrid::sample_index() const {
+  openvdb::Int32Grid::Ptr index = openvdb::Int32Grid::create(-1);
+  openvdb::Int32Grid::Accessor access(index->tree());
+  for (size_t s = 0; s < samples.size(); ++s) access.setValue(samples[s].voxel, int32_t(s));
+  return index;
+}
+
 openvdb::CoordBBox SolutionGrid::band_bounds() const {
   return sdf->evalActiveVoxelBoundingBox();
 }
