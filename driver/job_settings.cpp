@@ -73,6 +73,14 @@ JobSettings job_settings_from_abi(const unscatter_job_settings& s) {
     settings.multi_connections = s.multi_connections != 0;
     settings.content_aware = s.no_content_aware == 0;
   }
+  if (s.struct_size >=
+      offsetof(unscatter_job_settings, content_aware_sigma_mm) + sizeof s.content_aware_sigma_mm) {
+    if (std::isnan(s.content_aware_sigma_mm) || s.content_aware_sigma_mm > 3.0)
+      throw InputError("--content-aware-sigma-mm: must be at most 3 mm");
+    if (s.content_aware_sigma_mm < 0.0) settings.content_aware_options.smoothing_mm = 0.0;
+    if (s.content_aware_sigma_mm > 0.0)
+      settings.content_aware_options.smoothing_mm = s.content_aware_sigma_mm;
+  }
   return settings;
 }
 

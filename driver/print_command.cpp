@@ -163,6 +163,13 @@ CLI::App* add_print_command(CLI::App& app, PrintArgs& args) {
   print->add_flag("--no-content-aware", args.no_content_aware,
                   "Thin parts: no content-aware gamut mapping of the pairs of opposite colours "
                   "(paper 6.2), the conventional mapping only");
+  print
+      ->add_option("--content-aware-sigma-mm", args.content_aware_sigma_mm,
+                   "Thin parts: Gaussian sigma of the surface colours before the content-aware "
+                   "mapping pairs them (0: none); smaller moves more pairs: less imprint of the "
+                   "other side, colours further from the texture")
+      ->check(CLI::Range(0.0, 3.0))
+      ->capture_default_str();
   print->add_flag("--report", args.report,
                   "Predict and report also in direct mode (compensate always reports)");
   print->add_option("--units", args.units,
@@ -246,6 +253,8 @@ void fill_settings(const PrintArgs& args, const TrayFilePart* part, const std::s
   settings.report = args.report ? 1 : 0;
   settings.multi_connections = args.multi_connections ? 1 : 0;
   settings.no_content_aware = args.no_content_aware ? 1 : 0;
+  settings.content_aware_sigma_mm =
+      args.content_aware_sigma_mm > 0.0 ? args.content_aware_sigma_mm : -1.0;
   // Only a job of its own checkpoints into its folder; a tray's parts share one folder.
   settings.out_dir = checkpoints ? s.out.c_str() : nullptr;
   settings.resume = checkpoints && args.resume ? 1 : 0;

@@ -37,6 +37,7 @@ struct PrintArgs {
   bool report = false;
   bool multi_connections = false;  ///< --multi-connections / --no-multi-connections
   bool no_content_aware = false;   ///< --no-content-aware
+  double content_aware_sigma_mm = 0.3;
   bool resume = false;
   double size_mm = 0.0;
   std::string up = "y";

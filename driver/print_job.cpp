@@ -272,6 +272,7 @@ nlohmann::json settings_json(const JobSettings& s) {
           {"compensation_depth_mm", s.compensation_depth_mm},
           {"multi_connections", s.multi_connections},
           {"content_aware", s.content_aware},
+          {"content_aware_sigma_mm", s.content_aware_options.smoothing_mm},
           {"thin_mm", s.thin_mm},
           {"refine",
            {{"iterations", s.refine.iterations},

@@ -164,6 +164,8 @@ TEST(Compensate, BadInputGivesAClearErrorAndNoOutput) {
                                    {"--ca 101", "--ca"},
                                    {"--noise-threshold 11", "--noise-threshold"},
                                    {"--noise-threshold -1", "--noise-threshold"},
+                                   {"--content-aware-sigma-mm 4", "--content-aware-sigma-mm"},
+                                   {"--content-aware-sigma-mm -0.1", "--content-aware-sigma-mm"},
                                    {"--resume", "no unfinished job"}};
   for (const Case& c : cases) {
     std::string out;

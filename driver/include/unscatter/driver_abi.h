@@ -123,6 +123,11 @@ typedef struct unscatter_job_settings {
    * no content-aware gamut mapping (paper 6.2), which is on by default. */
   int32_t multi_connections;
   int32_t no_content_aware;
+  /* Gaussian sigma [mm] with which the content-aware mapping smooths the surface colours before
+   * it pairs them (default 0.3; at most 3; < 0: no smoothing, every sample paired on its own).
+   * Smaller values move more pairs: less imprint of the other side, more change of the colours
+   * (BENCHMARKS.md, "Thin walls"). */
+  double content_aware_sigma_mm;
 } unscatter_job_settings;
 
 /* An image for in-memory meshes: 8-bit sRGB, row 0 at the top, 3 or 4 channels (alpha is
