@@ -81,7 +81,6 @@ size_t compute_further_correspondences(const SolutionGrid& grid, const MeshRays&
   const double neighbour_cos = std::cos(1.5 * spacing);
   const double separation_mm = options.separation_voxels * grid.voxel_mm;
   const double tnear = 1e-4;
-  std::vector<uint8_t> found(k.size(), 0);
 
   auto voxel_work = [&](size_t i) {
     const int32_t s0 = k.nearest[i];
@@ -172,7 +171,6 @@ size_t compute_further_correspondences(const SolutionGrid& grid, const MeshRays&
       k.further[i][size_t(count++)] = s;
       if (count == Correspondences::kFurther) break;
     }
-    found[i] = count > 0 ? 1 : 0;
   };
 
   const uint64_t block = 256;
@@ -182,7 +180,8 @@ size_t compute_further_correspondences(const SolutionGrid& grid, const MeshRays&
                                i < std::min<size_t>(k.size(), (b + 1) * block); ++i)
                             voxel_work(i);
                         });
-  return size_t(std::count(found.begin(), found.end(), uint8_t(1)));
+  return size_t(std::count_if(k.further.begin(), k.further.end(),
+                              [](const auto& further) { return further[0] >= 0; }));
 }
 
 }  // namespace unscatter

@@ -173,13 +173,12 @@ ContentAwareMapping map_thin_pairs(const SolutionGrid& grid, const ThinParts& th
     out.moved[s] = 1;
   };
   const uint64_t block = 512;
-  interrupter.start("content-aware gamut map");
-  parallel_for_in_waves((n + block - 1) / block, 8, interrupter,
-                        "cancelled in the content-aware gamut mapping", [&](uint64_t b) {
-                          for (size_t s = b * block; s < std::min<size_t>(n, (b + 1) * block); ++s)
-                            map_one(s);
-                        });
-  interrupter.end();
+  parallel_stage_in_waves((n + block - 1) / block, 0, interrupter, "content-aware gamut map",
+                          "cancelled in the content-aware gamut mapping", [&](uint64_t b) {
+                            for (size_t s = b * block; s < std::min<size_t>(n, (b + 1) * block);
+                                 ++s)
+                              map_one(s);
+                          });
   out.moved_count = size_t(std::count(out.moved.begin(), out.moved.end(), uint8_t(1)));
   return out;
 }

@@ -121,11 +121,12 @@ double imprint_correlation(const std::vector<glm::dvec3>& predicted,
 FaceCrossTalk face_cross_talk(const JobState& job, const std::vector<glm::dvec3>& predicted,
                               int side) {
   FaceCrossTalk out;
+  if (job.thin.opposite.size() != job.grid.samples.size()) return out;  // thin parts not measured
   std::vector<glm::dvec3> prediction, aimed, other;
   double sum = 0.0;
   for (size_t s = 0; s < job.grid.samples.size() && s < predicted.size(); ++s) {
     const SurfaceSample& sample = job.grid.samples[s];
-    if (job.thin.opposite.size() != job.grid.samples.size() || !job.thin.thin(s)) continue;
+    if (!job.thin.thin(s)) continue;
     const int32_t o = job.thin.opposite[s];
     if (o < 0 || double(side) * double(sample.normal.z) <= 0.5) continue;
     prediction.push_back(predicted[s]);
