@@ -30,6 +30,8 @@ constexpr int kWhiteRows = 8;
 constexpr int kTextureHeight = kChartTexels + kWhiteRows;
 // Two-sided: the back image below the white rows.
 constexpr int kTwoSidedTextureHeight = kTextureHeight + kChartTexels;
+// The back image's ColorChecker cells [mm].
+constexpr double kBackCellMm = 2.5;
 
 // 256 x 128 facets: a flat facet departs from the 10 mm sphere by about 0.0015 mm, well under
 // the 0.01 mm a chart may be off.
@@ -385,20 +387,27 @@ const char* chart_kind_name(ChartKind kind) {
 }
 
 std::vector<ChartFeature> chart_back_layout() {
-  std::vector<ChartFeature> back = chart_layout();
-  for (ChartFeature& f : back) {
-    f.id = "back_" + f.id;
-    f.rect_mm = {f.rect_mm[1], f.rect_mm[0], f.rect_mm[3], f.rect_mm[2]};
-    f.orientation = f.orientation == 'x' ? 'z' : 'x';
-    if (f.kind == ChartFeatureKind::Patch) {
-      f.patch = 25 - f.patch;
+  std::vector<ChartFeature> back;
+  // Cell borders at odd multiples of 1.25 mm, which no border of the front's features shares.
+  const double first = -kHalfChart - kBackCellMm / 2.0;
+  const int cells = int(std::lround(kChartSizeMm / kBackCellMm)) + 1;
+  for (int j = 0; j < cells; ++j)
+    for (int i = 0; i < cells; ++i) {
+      ChartFeature f;
+      f.kind = ChartFeatureKind::Patch;
+      f.face = ChartFace::Bottom;
+      f.patch = (3 * i + 7 * j) % 24 + 1;
+      f.rect_mm = {std::max(-kHalfChart, first + kBackCellMm * i),
+                   std::max(-kHalfChart, first + kBackCellMm * j),
+                   std::min(kHalfChart, first + kBackCellMm * (i + 1)),
+                   std::min(kHalfChart, first + kBackCellMm * (j + 1))};
       const ColorCheckerPatch& p = colorchecker_patches()[size_t(f.patch - 1)];
       char index[4];
       std::snprintf(index, sizeof index, "%02d", p.index);
-      f.id = std::string("back_colorchecker_") + index + "_" + id_part(p.name);
+      f.id = "back_cell_" + std::to_string(i) + "_" + std::to_string(j) + "_colorchecker_" + index +
+             "_" + id_part(p.name);
+      back.push_back(f);
     }
-    f.face = ChartFace::Bottom;
-  }
   return back;
 }
 

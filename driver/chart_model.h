@@ -9,8 +9,9 @@
 // glTF requires). The chart's centre is at x = z = 0 and the model stands on y = 0:
 //   slab   x, z in [-E/2, E/2], y in [0, T]; the top face (y = T) carries the chart, the other
 //          faces are white;
-//   two-sided  the slab, its bottom face (y = 0) carrying the back image (chart_back_layout();
-//          paper Fig. 12: thin walls with a different image on each face), texture rows
+//   two-sided  the slab, its bottom face (y = 0) carrying the back image (chart_back_layout(),
+//          a ColorChecker mosaic; paper Fig. 12: thin walls with a different image on each
+//          face), texture rows
 //          808-1607; for --thickness-mm 0.5, 1 or 2.5 the thin-wall cross-talk charts
 //   hollow an open box, x, z in [-15, 15], y in [0, 30], walls and floor T thick (default 1 mm):
 //          each outer side face shows the chart (20 mm, centred, read from outside, chart -z
@@ -147,9 +148,12 @@ struct ChartFeature {
 
 /// Every feature of the full 20 mm chart, in the order the json lists them.
 std::vector<ChartFeature> chart_layout();
-/// The back image of a two-sided chart: the chart transposed (x and z swapped, so its line
-/// pairs run across the front's) with the ColorChecker patches in reverse order, so nearly
-/// every point of the wall has a different colour on each face; ids prefixed "back_".
+/// The back image of a two-sided chart: a mosaic of the 24 ColorChecker colours in 2.5 mm
+/// cells (cell i, j from the chart's -x, -z corner shows patch (3 i + 7 j) mod 24 + 1, so no
+/// two neighbours match), clipped to the chart. Its cell borders lie at odd multiples of
+/// 1.25 mm, at least 0.25 mm from every border of the front's features, so the front's own
+/// errors at its edges do not line up with the back image and the imprint measure
+/// (imprint_correlation) sees cross-talk only; ids prefixed "back_".
 std::vector<ChartFeature> chart_back_layout();
 
 /// The model of a chart: the mesh with its texture and the features the json lists.

@@ -305,6 +305,17 @@ TEST(ChartModel, SlabReadsBackWithItsSizeTextureAndFeatures) {
   EXPECT_EQ(edge->at("dark_side"), "z<0");
 }
 
+/// The linear colour the back image (chart_back_layout()) asks for at chart point (x, z) [mm].
+glm::dvec3 back_colour(double x, double z) {
+  for (const ChartFeature& f : chart_back_layout())
+    if (x > f.rect_mm[0] && x < f.rect_mm[2] && z > f.rect_mm[1] && z < f.rect_mm[3]) {
+      const ColorCheckerPatch& p = colorchecker_patches()[size_t(f.patch - 1)];
+      return srgb8_to_linear(p.srgb[0], p.srgb[1], p.srgb[2]);
+    }
+  ADD_FAILURE() << "no back cell at " << x << ", " << z;
+  return glm::dvec3(-1.0);
+}
+
 /// The colour of the surface facing `normal` at `point_mm` (on one of its triangles), or nothing.
 std::optional<glm::vec3> face_colour(const Scene& scene, const glm::dvec3& point_mm,
                                      const glm::dvec3& normal) {
@@ -347,10 +358,11 @@ TEST(ChartModel, HollowBoxShowsTheChartOutsideAndTheBackImageInside) {
   // The same on the -x face, whose right is +z.
   expect_at({-15.0, 15.0, -2.875}, {-1, 0, 0}, kBlackLinear, "-x face line pairs");
   // Inside the +z wall, read from inside (its right is -x, its centre at (wall + 30) / 2): the
-  // back image, whose 0.5 mm pairs alternate along its z, black first from z = -3.
+  // back image's mosaic, chart point (s, z) at x = -s, y = centre - z.
   const double centre = (wall + 30.0) / 2.0;
-  expect_at({-1.0, centre + 2.875, 15.0 - wall}, {0, 0, -1}, kBlackLinear, "inner pairs, black");
-  expect_at({-1.0, centre + 2.625, 15.0 - wall}, {0, 0, -1}, kWhiteLinear, "inner pairs, white");
+  for (const glm::dvec2 chart_point : {glm::dvec2(1.0, 2.875), glm::dvec2(-4.0, -6.0)})
+    expect_at({-chart_point.x, centre - chart_point.y, 15.0 - wall}, {0, 0, -1},
+              back_colour(chart_point.x, chart_point.y), "inner mosaic");
   // Floor and rim white.
   expect_at({0.0, wall, 0.0}, {0, 1, 0}, kWhiteLinear, "floor");
   expect_at({0.0, 30.0, 15.0 - wall / 2}, {0, 1, 0}, kWhiteLinear, "rim");
@@ -374,15 +386,18 @@ TEST(ChartModel, TwoSidedSlabCarriesTheBackImageOnItsBottom) {
   EXPECT_EQ(s.textures[0].height, 808 + 800);
   // The top is the chart, as on the plain slab.
   expect_central_features(s);
-  // The bottom is the chart transposed: the 0.5 mm lines alternate along z there, starting
-  // black at z = -3 (x in [-3, 3]); the patch at the top's dark skin shows black 2 (25 - 1).
-  expect_colour(s, 1.0, -3.0 + 0.125, kBlackLinear, "back 0.5 mm pairs, first black", true);
-  expect_colour(s, 1.0, -3.0 + 0.375, kWhiteLinear, "back 0.5 mm pairs, first white", true);
-  expect_colour(s, 1.0, -3.0 + 0.125, kWhiteLinear, "front at the same place", false);
+  // The bottom is the ColorChecker mosaic: 2.5 mm cells from (-11.25, -11.25), clipped to the
+  // chart; cell (4, 3) holds (1, -2) and shows patch (12 + 21) mod 24 + 1 = 10 (purple), where
+  // the top has the edge's black side.
+  const ColorCheckerPatch& purple = colorchecker_patches()[9];
+  EXPECT_EQ(purple.index, 10);
+  expect_colour(s, 1.0, -2.0, srgb8_to_linear(purple.srgb[0], purple.srgb[1], purple.srgb[2]),
+                "back cell (4, 3)", true);
+  expect_colour(s, 1.0, -2.0, kBlackLinear, "front at the same place", false);
   const json& d = chart.description;
   EXPECT_EQ(d.at("chart"), "two-sided");
   EXPECT_DOUBLE_EQ(d.at("thickness_mm").get<double>(), 0.5);
-  EXPECT_EQ(d.at("features").size(), 2 * chart_layout().size());
+  EXPECT_EQ(d.at("features").size(), chart_layout().size() + 81);
   size_t bottom = 0;
   for (const json& f : d.at("features")) {
     if (!f.contains("face")) continue;
@@ -396,16 +411,23 @@ TEST(ChartModel, TwoSidedSlabCarriesTheBackImageOnItsBottom) {
                   srgb8_to_linear(p.srgb[0], p.srgb[1], p.srgb[2]), f.at("id").get<std::string>(),
                   true);
   }
-  EXPECT_EQ(bottom, chart_layout().size());
-  const json* back_lines = find_feature(d, "back_line_pairs_0p5mm");
-  ASSERT_NE(back_lines, nullptr);
-  EXPECT_EQ(back_lines->at("orientation"), "z");
-  EXPECT_EQ(rect_of(*back_lines), (std::array<double, 4>{-3, -3, 3, 0}));
-  // The report's reader keeps the faces apart.
-  const ChartDescription read = parse_chart_description(d.dump(), "wall.chart.json");
-  ASSERT_NE(read.find_line_pairs("back_line_pairs_0p5mm"), nullptr);
-  EXPECT_TRUE(read.find_line_pairs("back_line_pairs_0p5mm")->bottom);
-  EXPECT_FALSE(read.find_line_pairs("line_pairs_0p5mm")->bottom);
+  EXPECT_EQ(bottom, 81u);  // 9 x 9 cells, the outer ones 1.25 mm wide
+  // The imprint measure needs the back's borders away from the front's (chart_back_layout()).
+  double closest_mm = 1e9;
+  for (const ChartFeature& back : chart_back_layout())
+    for (const ChartFeature& front : chart_layout())
+      for (int k = 0; k < 4; ++k)
+        if (std::abs(back.rect_mm[size_t(k)]) < 10.0)  // not the chart's own border
+          for (int m = k % 2; m < 4; m += 2)
+            closest_mm =
+                std::min(closest_mm, std::abs(back.rect_mm[size_t(k)] - front.rect_mm[size_t(m)]));
+  EXPECT_GE(closest_mm, 0.25 - 1e-12);
+  // Neighbouring cells differ.
+  for (double x = -8.75; x < 9.0; x += 2.5)
+    for (double z = -8.75; z < 9.0; z += 2.5) {
+      EXPECT_NE(back_colour(x - 0.1, z + 0.1), back_colour(x + 0.1, z + 0.1)) << x << " " << z;
+      EXPECT_NE(back_colour(x + 0.1, z - 0.1), back_colour(x + 0.1, z + 0.1)) << x << " " << z;
+    }
 }
 
 TEST(ChartModel, SlabCroppedToSixMillimetresKeepsTheCentralFeatures) {

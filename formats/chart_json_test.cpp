@@ -28,6 +28,20 @@ TEST(ChartJson, ReadsWhatTheChartCommandWrites) {
   EXPECT_EQ(chart.find_line_pairs("edge"), nullptr);  // an edge, not line pairs
 }
 
+TEST(ChartJson, KeepsTheFacesOfATwoSidedChartApart) {
+  const ChartDescription chart = parse_chart_description(
+      R"({"format": "unscatter-chart/1", "bounds_mm": {"min": [0, 0, 0], "max": [1, 1, 1]},
+          "features": [
+            {"kind": "line_pairs", "id": "top", "rect_mm": [0, 0, 1, 1], "period_mm": 0.5},
+            {"kind": "line_pairs", "id": "under", "face": "bottom", "rect_mm": [0, 0, 1, 1],
+             "period_mm": 0.5, "orientation": "z"}]})",
+      "wall.chart.json");
+  ASSERT_NE(chart.find_line_pairs("under"), nullptr);
+  EXPECT_TRUE(chart.find_line_pairs("under")->bottom);
+  EXPECT_FALSE(chart.find_line_pairs("under")->along_x);
+  EXPECT_FALSE(chart.find_line_pairs("top")->bottom);
+}
+
 TEST(ChartJson, MalformedValuesAreInputErrors) {
   const std::string head =
       R"({"format": "unscatter-chart/1", "bounds_mm": {"min": [0, 0, 0], "max": [1, 1, 1]},)";

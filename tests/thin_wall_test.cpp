@@ -1,11 +1,14 @@
-// Thin walls end to end (paper Fig. 12): the two-sided chart at 0.5 and 2.5 mm, printed in
-// compensate mode with and without the content-aware gamut mapping, reduced (6 mm, 4 iterations
-// of 32 paths). What holds at this size and is asserted: the report carries each face's
-// imprint and error against the original; the content-aware mapping lowers the 0.5 mm wall's
-// imprint (0.430 -> 0.378 measured); the imprint falls with thickness (0.378 -> 0.214 on this
-// 6 mm crop, whose side faces are close; 0.27 -> ~0 on the 12 mm one of BENCHMARKS.md); less
-// smoothing before the pairing lowers it further. The 30 % reduction together with a
-// lower error against the original is not reached (BENCHMARKS.md, "Thin walls").
+// Thin walls end to end (paper Fig. 12): the two-sided chart (the chart on top, a ColorChecker
+// mosaic underneath) at 0.5 and 2.5 mm, printed in compensate mode with and without the
+// content-aware gamut mapping, reduced (6 mm, 4 iterations of 32 paths). What holds at this
+// size and is asserted: the report carries each face's imprint and error against the original;
+// the content-aware mapping lowers the 0.5 mm wall's imprint on both faces (front 0.431 ->
+// 0.267 measured); the imprint falls with thickness (-0.044 at 2.5 mm); less smoothing before
+// the pairing lowers it further; with multi-connections as well (the configuration)
+// the front's imprint is 41 % lower and its error against the original lower (28.97 -> 27.57).
+// The back's error against the original rises instead (17.98 -> 22.96): the mapping moves the
+// mosaic's colours towards the front's, which the acceptance does not allow
+// (BENCHMARKS.md, "Thin walls").
 #include <gtest/gtest.h>
 
 #include <cstdio>
@@ -48,6 +51,13 @@ TEST(ThinWall, ContentAwareMappingLowersTheImprintAndCrossTalkFallsWithThickness
   const nlohmann::json plain = print_two_sided(dir, 0.5, "--no-content-aware", "plain");
   const nlohmann::json sharp = print_two_sided(dir, 0.5, "--content-aware-sigma-mm 0.1", "sharp");
   const nlohmann::json thick = print_two_sided(dir, 2.5, "", "mapped");
+  const nlohmann::json multi = print_two_sided(dir, 0.5, "--multi-connections", "multi");
+  for (const auto* run : {&plain, &mapped, &sharp, &multi})
+    std::printf(
+        "0.5 mm: imprint %.3f / %.3f, dE00 against the original %.2f / %.2f (front / back)\n",
+        run->at("imprint_front").get<double>(), run->at("imprint_back").get<double>(),
+        run->at("mean_de2000_front_original").get<double>(),
+        run->at("mean_de2000_back_original").get<double>());
   for (const char* key : {"imprint_front", "imprint_back", "mean_de2000_front_original",
                           "mean_de2000_back_original", "direct_imprint_front"})
     ASSERT_TRUE(mapped.at(key).is_number()) << key;
@@ -62,8 +72,14 @@ TEST(ThinWall, ContentAwareMappingLowersTheImprintAndCrossTalkFallsWithThickness
   EXPECT_LT(mapped.at("imprint_back").get<double>(), plain.at("imprint_back").get<double>());
   EXPECT_LT(std::abs(t), 0.75 * b);
 
-  // Less smoothing before the pairing: more pairs move, and the imprint falls further (0.378
-  // -> 0.313 front, 0.389 -> 0.345 back measured); the sigma is recorded with the job.
+  // Multi-connections and the content-aware mapping together, against neither.
+  EXPECT_GT(multi.at("multi_connected_voxels").get<int>(), 1000);
+  EXPECT_LT(multi.at("imprint_front").get<double>(), 0.7 * b);
+  EXPECT_LT(multi.at("mean_de2000_front_original").get<double>(),
+            plain.at("mean_de2000_front_original").get<double>());
+
+  // Less smoothing before the pairing: more pairs move, and the imprint falls further (0.267
+  // -> 0.237 front, 0.183 -> 0.163 back measured); the sigma is recorded with the job.
   EXPECT_EQ(mapped.at("settings").at("content_aware_sigma_mm").get<double>(), 0.3);
   EXPECT_EQ(sharp.at("settings").at("content_aware_sigma_mm").get<double>(), 0.1);
   EXPECT_GT(sharp.at("content_aware_moved").get<int>(),

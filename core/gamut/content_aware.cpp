@@ -163,6 +163,19 @@ ContentAwareMapping map_thin_pairs(const SolutionGrid& grid, const ThinParts& th
     };
     consider(a, true);
     consider(b, false);
+    // A pair far outside the wall's gamut (black over white at 0.5 mm) has its closest pair
+    // far from both colours, beyond the nearest LCh samples, and the per-channel clip splits
+    // the move evenly in linear RGB, which costs the dark face most: walk each face from its
+    // colour towards its clip (in CIELAB and in linear RGB) and let the other face answer.
+    const glm::dvec3 clip_a = best_a, clip_b = best_b;
+    const glm::dvec3 lab_clip_a = linear_rgb_to_lab(clip_a), lab_clip_b = linear_rgb_to_lab(clip_b);
+    for (int k = 1; k < options.line_steps; ++k) {
+      const double f = double(k) / double(options.line_steps);
+      consider(a + f * (clip_a - a), true);
+      consider(b + f * (clip_b - b), false);
+      consider(glm::clamp(lab_to_linear_rgb(lab_a + f * (lab_clip_a - lab_a)), 0.0, 1.0), true);
+      consider(glm::clamp(lab_to_linear_rgb(lab_b + f * (lab_clip_b - lab_b)), 0.0, 1.0), false);
+    }
     for (const auto& [d, i] : nearest(lch, lab_a, options.candidates))
       if (d * d < best_cost) consider(lch.rgb[i], true);
     for (const auto& [d, j] : nearest(lch, lab_b, options.candidates))

@@ -4,8 +4,10 @@
 // The surface colours are smoothed with a Gaussian first (each colour then answers for its
 // neighbourhood, as the light that crosses the wall does); a pair outside the pair gamut of
 // the wall's thickness moves to the closest achievable pair (CIE94 on both faces): one face
-// keeps its colour or takes one of its nearest colours of a dense CIELCh sampling of the printer
-// gamut, and the other takes the closest colour the wall's hulls allow opposite it. The target
+// keeps its colour, takes one of its nearest colours of a dense CIELCh sampling of the printer
+// gamut or a colour on the way from its own to its per-channel clip onto the hulls (a pair far
+// out of gamut finds its closest pair there, beyond the nearest samples), and the other takes
+// the closest colour the wall's hulls allow opposite it. The target
 // itself moves by what its smoothed colour moved, so texture detail finer than the smoothing
 // survives.
 #include <cstdint>
@@ -27,6 +29,7 @@ struct ContentAwareOptions {
   double chroma_step = 6.0;     ///< (C*ab units)
   double hue_step_deg = 10.0;
   int candidates = 64;  ///< nearest sampled colours per face the pair is chosen from
+  int line_steps = 32;  ///< steps from each face's colour to its per-channel clip, also tried
 };
 
 /// What the mapping did.

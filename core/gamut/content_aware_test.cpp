@@ -1,6 +1,7 @@
 // Content-aware gamut mapping (§6.2) with the shipped j750 pair gamut on a 0.5 mm slab: a pair
-// the wall cannot show (black over white) moves into the pair gamut of its thickness, closer in
-// CIE94 than the per-channel clip; a pair it can show (the same grey on both faces) stays.
+// the wall cannot show (black over white) moves into the pair gamut of its thickness, clearly
+// closer in CIE94 than the per-channel clip; a pair it can show (the same grey on both faces)
+// stays.
 #include "core/gamut/content_aware.h"
 
 #include <gtest/gtest.h>
@@ -73,7 +74,9 @@ TEST(ContentAware, BlackOverWhiteMovesIntoThePairGamut) {
       const double d2 = cie94(linear_rgb_to_lab(glm::dvec3(light)), linear_rgb_to_lab(y));
       return d1 * d1 + d2 * d2;
     };
-    EXPECT_LE(cost(a, b), cost(ca, cb) + 1e-3);
+    // Clearly closer: the clip moves both faces by the same linear amount, which lifts the
+    // dark face far in L* (measured 1926 against the clip's 2768).
+    EXPECT_LT(cost(a, b), 0.8 * cost(ca, cb));
     if (checked == 1)
       std::printf(
           "dark %.3f over light %.3f -> %.3f %.3f %.3f over %.3f %.3f %.3f; CIE94 cost %.1f "
