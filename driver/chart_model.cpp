@@ -284,6 +284,13 @@ std::string id_part(const std::string& name) {
   return out;
 }
 
+/// "colorchecker_01_dark_skin": the id of a ColorChecker patch feature.
+std::string patch_id(const ColorCheckerPatch& p) {
+  char index[4];
+  std::snprintf(index, sizeof index, "%02d", p.index);
+  return std::string("colorchecker_") + index + "_" + id_part(p.name);
+}
+
 Json rect_json(const std::array<double, 4>& r) {
   return Json::array({r[0], r[1], r[2], r[3]});
 }
@@ -401,11 +408,8 @@ std::vector<ChartFeature> chart_back_layout() {
                    std::max(-kHalfChart, first + kBackCellMm * j),
                    std::min(kHalfChart, first + kBackCellMm * (i + 1)),
                    std::min(kHalfChart, first + kBackCellMm * (j + 1))};
-      const ColorCheckerPatch& p = colorchecker_patches()[size_t(f.patch - 1)];
-      char index[4];
-      std::snprintf(index, sizeof index, "%02d", p.index);
-      f.id = "back_cell_" + std::to_string(i) + "_" + std::to_string(j) + "_colorchecker_" + index +
-             "_" + id_part(p.name);
+      f.id = "back_cell_" + std::to_string(i) + "_" + std::to_string(j) + "_" +
+             patch_id(colorchecker_patches()[size_t(f.patch - 1)]);
       back.push_back(f);
     }
   return back;
@@ -453,9 +457,7 @@ std::vector<ChartFeature> chart_layout() {
     const double x0 = -6.0 + 2.0 * column;
     const double z0 = row < 2 ? -7.5 + 2.0 * row : -0.5 + 2.0 * row;
     ChartFeature f;
-    char index[4];
-    std::snprintf(index, sizeof index, "%02d", p.index);
-    f.id = std::string("colorchecker_") + index + "_" + id_part(p.name);
+    f.id = patch_id(p);
     f.kind = ChartFeatureKind::Patch;
     f.rect_mm = {x0, z0, x0 + 2.0, z0 + 2.0};
     f.patch = p.index;
