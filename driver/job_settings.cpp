@@ -81,6 +81,14 @@ JobSettings job_settings_from_abi(const unscatter_job_settings& s) {
     if (s.content_aware_sigma_mm > 0.0)
       settings.content_aware_options.smoothing_mm = s.content_aware_sigma_mm;
   }
+  if (s.struct_size >=
+      offsetof(unscatter_job_settings, negotiation_length_mm) + sizeof s.negotiation_length_mm) {
+    if (std::isnan(s.negotiation_length_mm) || s.negotiation_length_mm > 10.0)
+      throw InputError("--negotiation-length-mm: must be at most 10 mm");
+    if (s.negotiation_length_mm < 0.0) settings.refine.parameters.negotiation_length_mm = 0.0;
+    if (s.negotiation_length_mm > 0.0)
+      settings.refine.parameters.negotiation_length_mm = s.negotiation_length_mm;
+  }
   return settings;
 }
 

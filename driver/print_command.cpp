@@ -170,6 +170,14 @@ CLI::App* add_print_command(CLI::App& app, PrintArgs& args) {
                    "other side, colours further from the texture")
       ->check(CLI::Range(0.0, 3.0))
       ->capture_default_str();
+  print
+      ->add_option("--negotiation-length-mm", args.negotiation_length_mm,
+                   "Thin parts with --multi-connections: a voxel takes exp(-d / length) of the "
+                   "other side's leftover lightening, d its distance to that side's sample, so "
+                   "a face lightens only what it can see through the wall (0: all of it, as the "
+                   "paper's Algorithm 1)")
+      ->check(CLI::Range(0.0, 10.0))
+      ->capture_default_str();
   print->add_flag("--report", args.report,
                   "Predict and report also in direct mode (compensate always reports)");
   print->add_option("--units", args.units,
@@ -255,6 +263,8 @@ void fill_settings(const PrintArgs& args, const TrayFilePart* part, const std::s
   settings.no_content_aware = args.no_content_aware ? 1 : 0;
   settings.content_aware_sigma_mm =
       args.content_aware_sigma_mm > 0.0 ? args.content_aware_sigma_mm : -1.0;
+  settings.negotiation_length_mm =
+      args.negotiation_length_mm > 0.0 ? args.negotiation_length_mm : -1.0;
   // Only a job of its own checkpoints into its folder; a tray's parts share one folder.
   settings.out_dir = checkpoints ? s.out.c_str() : nullptr;
   settings.resume = checkpoints && args.resume ? 1 : 0;

@@ -38,6 +38,7 @@ struct PrintArgs {
   bool multi_connections = false;  ///< --multi-connections / --no-multi-connections
   bool no_content_aware = false;   ///< --no-content-aware
   double content_aware_sigma_mm = 0.3;
+  double negotiation_length_mm = 0.65;  ///< --negotiation-length-mm (0: the paper's passes)
   bool resume = false;
   double size_mm = 0.0;
   std::string up = "y";

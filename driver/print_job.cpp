@@ -283,7 +283,8 @@ nlohmann::json settings_json(const JobSettings& s) {
             {"noise_threshold", s.refine.noise_threshold},
             {"c_a", s.refine.parameters.c_a},
             {"c_p", s.refine.parameters.c_p},
-            {"compression_stop_mm", s.refine.parameters.compression_stop_mm}}}};
+            {"compression_stop_mm", s.refine.parameters.compression_stop_mm},
+            {"negotiation_length_mm", s.refine.parameters.negotiation_length_mm}}}};
 }
 
 nlohmann::json PrintJob::refine_json() const {

@@ -166,6 +166,8 @@ TEST(Compensate, BadInputGivesAClearErrorAndNoOutput) {
                                    {"--noise-threshold -1", "--noise-threshold"},
                                    {"--content-aware-sigma-mm 4", "--content-aware-sigma-mm"},
                                    {"--content-aware-sigma-mm -0.1", "--content-aware-sigma-mm"},
+                                   {"--negotiation-length-mm 11", "--negotiation-length-mm"},
+                                   {"--negotiation-length-mm -1", "--negotiation-length-mm"},
                                    {"--resume", "no unfinished job"}};
   for (const Case& c : cases) {
     std::string out;

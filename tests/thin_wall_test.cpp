@@ -5,8 +5,8 @@
 // the content-aware mapping lowers the 0.5 mm wall's imprint on both faces (front 0.431 ->
 // 0.267 measured); the imprint falls with thickness (-0.044 at 2.5 mm); less smoothing before
 // the pairing lowers it further; with multi-connections as well (the configuration)
-// the front's imprint is 41 % lower and its error against the original lower (28.97 -> 27.57).
-// The back's error against the original rises instead (17.98 -> 22.96): the mapping moves the
+// the front's imprint is 40 % lower and its error against the original lower (28.97 -> 27.72).
+// The back's error against the original rises instead (17.98 -> 22.80): the mapping moves the
 // mosaic's colours towards the front's, which the acceptance does not allow
 // (BENCHMARKS.md, "Thin walls").
 #include <gtest/gtest.h>
@@ -86,6 +86,27 @@ TEST(ThinWall, ContentAwareMappingLowersTheImprintAndCrossTalkFallsWithThickness
             mapped.at("content_aware_moved").get<int>());
   EXPECT_LT(sharp.at("imprint_front").get<double>(), a);
   EXPECT_LT(sharp.at("imprint_back").get<double>(), mapped.at("imprint_back").get<double>());
+}
+
+// The secondary Lighten passes with multi-connections, the paper's (the whole leftover residual
+// into the other side's voxels) against the default (a voxel d from the other side's sample
+// takes exp(-d / 0.65 mm) of it). On the 1 mm wall a face's leftover lightening mostly comes
+// from what the other side cannot change; given in full, it bleaches the back: measured, the
+// back's error against its original 18.43 -> 17.62, its imprint 0.100 -> 0.085, the front's
+// error 26.16 -> 26.15.
+TEST(ThinWall, SecondaryLighteningFollowsWhatTheOtherSideCanSee) {
+  TempDir dir;
+  const nlohmann::json weighted = print_two_sided(dir, 1.0, "--multi-connections", "weighted");
+  const nlohmann::json paper =
+      print_two_sided(dir, 1.0, "--multi-connections --negotiation-length-mm 0", "paper");
+  EXPECT_EQ(weighted.at("settings").at("refine").at("negotiation_length_mm").get<double>(), 0.65);
+  EXPECT_EQ(paper.at("settings").at("refine").at("negotiation_length_mm").get<double>(), 0.0);
+  EXPECT_GT(weighted.at("multi_connected_voxels").get<int>(), 1000);
+  EXPECT_LT(weighted.at("mean_de2000_back_original").get<double>(),
+            paper.at("mean_de2000_back_original").get<double>() - 0.4);
+  EXPECT_LT(weighted.at("imprint_back").get<double>(), paper.at("imprint_back").get<double>());
+  EXPECT_LT(weighted.at("mean_de2000_front_original").get<double>(),
+            paper.at("mean_de2000_front_original").get<double>() + 0.1);
 }
 
 }  // namespace

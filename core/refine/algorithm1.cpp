@@ -1,6 +1,7 @@
 #include "core/refine/algorithm1.h"
 
 #include <algorithm>
+#include <cmath>
 #include <glm/common.hpp>
 
 #include "core/common/error.h"
@@ -43,11 +44,14 @@ class LayerCarry {
 
 // Lighten(D+, c): from the deepest iso-layer up to the surface; `sample_of(i)` is voxel i's
 // c-th correspondence (-1: none) and `depth_of(i)` its distance to that sample's surface, below
-// which the compression stops. Returns what the sample's voxels could not take.
-template <typename SampleOf, typename DepthOf>
+// which the compression stops. `influence_of(i)` in (0, 1] is the share of the residual the voxel
+// takes; what it does not take travels on as if the voxel had been full. Returns what the
+// sample's voxels could not take.
+template <typename SampleOf, typename DepthOf, typename InfluenceOf>
 std::vector<glm::dvec3> lighten(const Correspondences& k, const std::vector<glm::dvec3>& positive,
                                 const RefineParameters& parameters, SampleOf sample_of,
-                                DepthOf depth_of, SolutionValues& values) {
+                                DepthOf depth_of, InfluenceOf influence_of,
+                                SolutionValues& values) {
   LayerCarry carry(positive);
   // What the voxels of each sample's last layer could not take: the excess the further sides
   // get. Near the surface the carry passes everything on (so every shallow layer lightens), but
@@ -59,11 +63,21 @@ std::vector<glm::dvec3> lighten(const Correspondences& k, const std::vector<glm:
       const int32_t s = sample_of(i);
       if (s < 0) continue;
       const glm::dvec3 d = carry.carried(s);
-      const glm::dvec3 v = glm::dvec3(values[i]) + d;
-      // Compression: what a voxel cannot take travels on; near the surface all of it does.
-      carry.pass_on(s, depth_of(i) >= parameters.compression_stop_mm ? clamp01(v - 1.0) : d);
-      excess.pass_on(s, clamp01(v - 1.0));
-      values[i] = glm::vec3(clamp01(v));
+      const double w = influence_of(i);
+      if (w >= 1.0) {
+        const glm::dvec3 v = glm::dvec3(values[i]) + d;
+        // Compression: what a voxel cannot take travels on; near the surface all of it does.
+        carry.pass_on(s, depth_of(i) >= parameters.compression_stop_mm ? clamp01(v - 1.0) : d);
+        excess.pass_on(s, clamp01(v - 1.0));
+        values[i] = glm::vec3(clamp01(v));
+        continue;
+      }
+      const glm::dvec3 before(values[i]);
+      const glm::dvec3 taken = glm::min(w * d, 1.0 - before);
+      const glm::dvec3 left = glm::max(d - taken / w, 0.0);
+      carry.pass_on(s, depth_of(i) >= parameters.compression_stop_mm ? left : d);
+      excess.pass_on(s, left);
+      values[i] = glm::vec3(clamp01(before + taken));
     }
     carry.end_layer();
     excess.end_layer();
@@ -88,6 +102,11 @@ void darken(const Correspondences& k, const std::vector<glm::dvec3>& negative,
 
 }  // namespace
 
+double negotiation_influence(const RefineParameters& parameters, double distance_mm) {
+  if (!(parameters.negotiation_length_mm > 0.0)) return 1.0;
+  return std::min(1.0, std::exp(-distance_mm / parameters.negotiation_length_mm));
+}
+
 void refine_solution(const Correspondences& correspondences,
                      const std::vector<glm::dvec3>& residual, const RefineParameters& parameters,
                      SolutionValues& values) {
@@ -101,7 +120,7 @@ void refine_solution(const Correspondences& correspondences,
   const Correspondences& k = correspondences;
   positive = lighten(
       k, positive, parameters, [&](size_t i) { return k.nearest[i]; },
-      [&](size_t i) { return double(k.depth_mm[i]); }, values);
+      [&](size_t i) { return double(k.depth_mm[i]); }, [](size_t) { return 1.0; }, values);
   darken(k, negative, parameters, values);
   // The secondary passes of thin parts (§5.2): what a side could not lighten on its own goes
   // into the voxels of the other sides nearest to it first. "Near the surface" is near the
@@ -110,7 +129,9 @@ void refine_solution(const Correspondences& correspondences,
     for (int c = 0; c < Correspondences::kFurther; ++c)
       positive = lighten(
           k, positive, parameters, [&](size_t i) { return k.further[i][size_t(c)]; },
-          [&](size_t i) { return double(k.further_mm[i][size_t(c)]); }, values);
+          [&](size_t i) { return double(k.further_mm[i][size_t(c)]); },
+          [&](size_t i) { return negotiation_influence(parameters, k.further_mm[i][size_t(c)]); },
+          values);
 }
 
 }  // namespace unscatter

@@ -17,7 +17,16 @@ struct RefineParameters {
   double c_a = 4.0;  ///< scale of what a voxel could not take before it travels deeper (paper: 12)
   double compression_stop_mm =
       0.25;  ///< no compression of the lightening this close to the surface
+  /// Decay length [mm] of a voxel's influence on a sample across a thin part: the secondary
+  /// Lighten passes give a voxel at distance d from the further sample exp(-d / length) of the
+  /// residual (0: all of it, as the paper writes Algorithm 1). 0.65 is how fast the direct
+  /// mode's cross-talk falls with wall thickness on the two-sided chart (BENCHMARKS.md).
+  double negotiation_length_mm = 0.65;
 };
+
+/// The share exp(-distance / negotiation_length_mm) of a further sample's residual that a voxel
+/// `distance_mm` from it takes in the secondary Lighten passes (1 when the length is 0).
+double negotiation_influence(const RefineParameters& parameters, double distance_mm);
 
 /// Applies one update to `values` (the solution per voxel of `correspondences`) from
 /// `residual` = target - prediction per surface sample (linear RGB). Order-free: inside one

@@ -5,6 +5,9 @@
 
 #include <gtest/gtest.h>
 
+#include <array>
+#include <cmath>
+
 namespace unscatter {
 namespace {
 
@@ -72,6 +75,62 @@ TEST(Algorithm1, ALayerPassesOnTheMeanOverItsVoxelsWhateverTheirOrder) {
   SolutionValues swapped = {glm::vec3(0.5f), glm::vec3(0.1f), glm::vec3(1.0f)};
   refine_solution(k, {glm::dvec3(-0.4)}, RefineParameters{}, swapped);
   expect_values(swapped, {0.3f, 0.0f, 0.9f});
+}
+
+// A 0.5 mm wall, one voxel per side and layer (0, 0.1, 0.2 mm below each face): sample 0 is the
+// front, 1 the back; each voxel's further correspondence is the other face's sample, at the
+// wall's thickness less its depth.
+Correspondences two_sided_wall() {
+  Correspondences k;
+  k.layer_mm = 0.1;
+  k.layer_begin = {0, 2, 4, 6};
+  for (int z = 0; z < 3; ++z)
+    for (int side = 0; side < 2; ++side) {
+      k.voxel.push_back(openvdb::Coord(0, 0, side == 0 ? -z : z - 5));
+      k.nearest.push_back(side);
+      k.depth_mm.push_back(float(0.1 * z));
+      std::array<int32_t, Correspondences::kFurther> further;
+      std::array<float, Correspondences::kFurther> further_mm;
+      further.fill(-1);
+      further_mm.fill(0.0f);
+      further[0] = 1 - side;
+      further_mm[0] = float(0.5 - 0.1 * z);
+      k.further.push_back(further);
+      k.further_mm.push_back(further_mm);
+    }
+  return k;
+}
+
+// Voxel order of two_sided_wall(): front 0, back 0, front 0.1, back 0.1, front 0.2, back 0.2.
+SolutionValues white_front_dark_back() {
+  return {glm::vec3(1.0f), glm::vec3(0.2f), glm::vec3(1.0f),
+          glm::vec3(0.2f), glm::vec3(1.0f), glm::vec3(1.0f)};
+}
+
+TEST(Algorithm1, SecondaryPassGivesTheOtherSideWhatTheWhiteFaceCouldNotTake) {
+  const Correspondences k = two_sided_wall();
+  SolutionValues values = white_front_dark_back();
+  RefineParameters paper;
+  paper.negotiation_length_mm = 0.0;
+  // Front D = +0.3, its voxels white and all within 0.25 mm: nothing taken, the whole 0.3 left.
+  // Secondary pass from the deepest layer: back 0.2 mm (0.3 mm from the front sample, so
+  // compressed): 1.3 -> 1, 0.3 travels on; back 0.1 mm: 0.2 + 0.3 = 0.5, takes it all.
+  refine_solution(k, {glm::dvec3(0.3), glm::dvec3(0.0)}, paper, values);
+  expect_values(values, {1.0f, 0.2f, 1.0f, 0.5f, 1.0f, 1.0f});
+}
+
+TEST(Algorithm1, SecondaryPassSharesTheResidualByTheInfluenceAcrossTheWall) {
+  const Correspondences k = two_sided_wall();
+  SolutionValues values = white_front_dark_back();
+  const RefineParameters parameters;  // negotiation length 0.65 mm
+  EXPECT_DOUBLE_EQ(negotiation_influence(parameters, 0.4), std::exp(-0.4 / 0.65));
+  // Back 0.2 mm: full, takes nothing, all 0.3 travels on. Back 0.1 mm, 0.4 mm from the front
+  // sample: takes exp(-0.4 / 0.65) * 0.3 = 0.16212 -> 0.36212, and that settles the residual
+  // (0.16212 / 0.54041 = 0.3): nothing reaches the back's surface voxel.
+  refine_solution(k, {glm::dvec3(0.3), glm::dvec3(0.0)}, parameters, values);
+  expect_values(values, {1.0f, 0.2f, 1.0f, 0.2f + 0.3f * float(std::exp(-0.4 / 0.65)), 1.0f, 1.0f});
+  // 2.5 mm away a voxel takes 2 % of the residual.
+  EXPECT_NEAR(negotiation_influence(parameters, 2.5), 0.0214, 1e-4);
 }
 
 TEST(Algorithm1, ChannelsAreIndependentAndValuesStayInTheUnitInterval) {

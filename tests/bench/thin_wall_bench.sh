@@ -2,7 +2,8 @@
 # Thin-wall cross-talk (paper Fig. 12): the two-sided chart cropped to EXTENT x EXTENT mm (12 by
 # default; 20 is the whole chart) at 0.5, 1 and 2.5 mm, printed in compensate mode with the
 # conventional mapping only (--no-content-aware), with the content-aware mapping (the default),
-# with it plus the multi-surface correspondences (--multi-connections), and with less smoothing
+# with it plus the multi-surface correspondences (--multi-connections; multi-paper: with the
+# paper's unweighted secondary lightening, --negotiation-length-mm 0), and with less smoothing
 # before the pairing (--content-aware-sigma-mm 0.1 and 0); 6 iterations of 32 paths, report at
 # 64, seed 1. Prints each run's report figures (imprint of the other side, CIEDE2000 against
 # the original). THICKNESSES and CONFIGS (names from the list below) narrow the sweep.
@@ -18,6 +19,7 @@ declare -A flags=(
   [conventional]="--no-content-aware"
   [content-aware]=""
   [multi]="--multi-connections"
+  [multi-paper]="--multi-connections --negotiation-length-mm 0"
   [sigma0.1]="--content-aware-sigma-mm 0.1"
   [sigma0.1+multi]="--content-aware-sigma-mm 0.1 --multi-connections"
   [sigma0]="--content-aware-sigma-mm 0"

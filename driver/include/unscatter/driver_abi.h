@@ -128,6 +128,11 @@ typedef struct unscatter_job_settings {
    * Smaller values move more pairs: less imprint of the other side, more change of the colours
    * (BENCHMARKS.md, "Thin walls"). */
   double content_aware_sigma_mm;
+  /* Thin parts with multi_connections: the decay length [mm] of a voxel's share in the
+   * secondary lightening passes, exp(-distance to the other side's sample / length) (default
+   * 0.65, the decay of the direct mode's cross-talk with wall thickness; at most 10; < 0: the
+   * whole residual, as the paper writes Algorithm 1; BENCHMARKS.md, "Thin walls"). */
+  double negotiation_length_mm;
 } unscatter_job_settings;
 
 /* An image for in-memory meshes: 8-bit sRGB, row 0 at the top, 3 or 4 channels (alpha is
