@@ -44,9 +44,9 @@ class LayerCarry {
 
 // Lighten(D+, c): from the deepest iso-layer up to the surface; `sample_of(i)` is voxel i's
 // c-th correspondence (-1: none) and `depth_of(i)` its distance to that sample's surface, below
-// which the compression stops. `influence_of(i)` in (0, 1] is the share of the residual the voxel
-// takes; what it does not take travels on as if the voxel had been full. Returns what the
-// sample's voxels could not take.
+// which the compression stops. `influence_of(i)` = w in (0, 1]: the voxel takes w times the
+// residual, which settles all of it; only what the voxel had no room for travels on. Returns
+// what the sample's voxels could not take.
 template <typename SampleOf, typename DepthOf, typename InfluenceOf>
 std::vector<glm::dvec3> lighten(const Correspondences& k, const std::vector<glm::dvec3>& positive,
                                 const RefineParameters& parameters, SampleOf sample_of,
