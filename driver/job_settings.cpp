@@ -7,6 +7,17 @@
 #include "core/common/error.h"
 
 namespace unscatter {
+namespace {
+
+// An ABI setting whose 0 keeps the default and whose negative value turns it off (0 in
+// `setting`); NaN or more than `max` is refused with `refusal`.
+void set_or_turn_off(double value, double max, const char* refusal, double& setting) {
+  if (std::isnan(value) || value > max) throw InputError(refusal);
+  if (value < 0.0) setting = 0.0;
+  if (value > 0.0) setting = value;
+}
+
+}  // namespace
 
 JobSettings job_settings_from_abi(const unscatter_job_settings& s) {
   JobSettings settings;
@@ -56,10 +67,9 @@ JobSettings job_settings_from_abi(const unscatter_job_settings& s) {
   }
   if (s.struct_size >=
       offsetof(unscatter_job_settings, noise_threshold) + sizeof s.noise_threshold) {
-    if (std::isnan(s.noise_threshold) || s.noise_threshold > 10.0)
-      throw InputError("--noise-threshold: must be at most 10 standard errors");
-    if (s.noise_threshold < 0.0) settings.refine.noise_threshold = 0.0;
-    if (s.noise_threshold > 0.0) settings.refine.noise_threshold = s.noise_threshold;
+    set_or_turn_off(s.noise_threshold, 10.0,
+                    "--noise-threshold: must be at most 10 standard errors",
+                    settings.refine.noise_threshold);
   }
   if (s.struct_size >= offsetof(unscatter_job_settings, report) + sizeof s.report) {
     if (s.converged_de < 0.0) settings.refine.converged_delta_e = 0.0;
@@ -75,19 +85,13 @@ JobSettings job_settings_from_abi(const unscatter_job_settings& s) {
   }
   if (s.struct_size >=
       offsetof(unscatter_job_settings, content_aware_sigma_mm) + sizeof s.content_aware_sigma_mm) {
-    if (std::isnan(s.content_aware_sigma_mm) || s.content_aware_sigma_mm > 3.0)
-      throw InputError("--content-aware-sigma-mm: must be at most 3 mm");
-    if (s.content_aware_sigma_mm < 0.0) settings.content_aware_options.smoothing_mm = 0.0;
-    if (s.content_aware_sigma_mm > 0.0)
-      settings.content_aware_options.smoothing_mm = s.content_aware_sigma_mm;
+    set_or_turn_off(s.content_aware_sigma_mm, 3.0, "--content-aware-sigma-mm: must be at most 3 mm",
+                    settings.content_aware_options.smoothing_mm);
   }
   if (s.struct_size >=
       offsetof(unscatter_job_settings, negotiation_length_mm) + sizeof s.negotiation_length_mm) {
-    if (std::isnan(s.negotiation_length_mm) || s.negotiation_length_mm > 10.0)
-      throw InputError("--negotiation-length-mm: must be at most 10 mm");
-    if (s.negotiation_length_mm < 0.0) settings.refine.parameters.negotiation_length_mm = 0.0;
-    if (s.negotiation_length_mm > 0.0)
-      settings.refine.parameters.negotiation_length_mm = s.negotiation_length_mm;
+    set_or_turn_off(s.negotiation_length_mm, 10.0, "--negotiation-length-mm: must be at most 10 mm",
+                    settings.refine.parameters.negotiation_length_mm);
   }
   return settings;
 }

@@ -226,6 +226,11 @@ struct PartSettings {
   std::string profile, mode, out;
 };
 
+// The command line's 0 turns a setting off; the ABI's 0 keeps its default and -1 turns it off.
+double zero_means_off(double value) {
+  return value > 0.0 ? value : -1.0;
+}
+
 void fill_settings(const PrintArgs& args, const TrayFilePart* part, const std::string& profile,
                    bool checkpoints, const std::string& command_line, CliProgress& progress,
                    PartSettings& s) {
@@ -255,16 +260,14 @@ void fill_settings(const PrintArgs& args, const TrayFilePart* part, const std::s
   settings.iterations = args.iterations;
   settings.spp = uint32_t(args.spp);
   settings.ca = args.ca;
-  settings.converged_de = args.converged_de > 0.0 ? args.converged_de : -1.0;
-  settings.noise_threshold = args.noise_threshold > 0.0 ? args.noise_threshold : -1.0;
+  settings.converged_de = zero_means_off(args.converged_de);
+  settings.noise_threshold = zero_means_off(args.noise_threshold);
   settings.report_spp = uint32_t(args.report_spp);
   settings.report = args.report ? 1 : 0;
   settings.multi_connections = args.multi_connections ? 1 : 0;
   settings.no_content_aware = args.no_content_aware ? 1 : 0;
-  settings.content_aware_sigma_mm =
-      args.content_aware_sigma_mm > 0.0 ? args.content_aware_sigma_mm : -1.0;
-  settings.negotiation_length_mm =
-      args.negotiation_length_mm > 0.0 ? args.negotiation_length_mm : -1.0;
+  settings.content_aware_sigma_mm = zero_means_off(args.content_aware_sigma_mm);
+  settings.negotiation_length_mm = zero_means_off(args.negotiation_length_mm);
   // Only a job of its own checkpoints into its folder; a tray's parts share one folder.
   settings.out_dir = checkpoints ? s.out.c_str() : nullptr;
   settings.resume = checkpoints && args.resume ? 1 : 0;
@@ -272,7 +275,7 @@ void fill_settings(const PrintArgs& args, const TrayFilePart* part, const std::s
   settings.threads = args.threads;
   settings.allow_open = args.allow_open ? 1 : 0;
   settings.reference_export = args.reference_export ? 1 : 0;
-  settings.sheet_mm = args.sheet_mm > 0.0 ? args.sheet_mm : -1.0;
+  settings.sheet_mm = zero_means_off(args.sheet_mm);
   settings.allow_missing_textures = args.limits.allow_missing_textures ? 1 : 0;
   settings.max_triangles = args.limits.max_triangles;
   settings.max_texture_pixels = args.limits.max_texture_pixels;

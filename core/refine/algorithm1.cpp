@@ -64,7 +64,7 @@ std::vector<glm::dvec3> lighten(const Correspondences& k, const std::vector<glm:
       if (s < 0) continue;
       const glm::dvec3 d = carry.carried(s);
       const double w = influence_of(i);
-      if (w >= 1.0) {
+      if (w >= 1.0) {  // every primary pass: the paper's update, to the bit
         const glm::dvec3 v = glm::dvec3(values[i]) + d;
         // Compression: what a voxel cannot take travels on; near the surface all of it does.
         carry.pass_on(s, depth_of(i) >= parameters.compression_stop_mm ? clamp01(v - 1.0) : d);
