@@ -20,7 +20,9 @@ struct PlanarColumns {
 };
 
 /// Marches from each sample's position down its inward normal in steps of one voxel, to
-/// `depth_mm`, collecting the voxels it enters that take part in the solution.
+/// `depth_mm`, collecting the voxels it enters that take part in the solution; a column ends at
+/// the first voxel whose nearest sample's normal is more than 60 degrees from its own (that
+/// voxel lies under another face: a box's side columns would otherwise run along its top).
 PlanarColumns build_planar_columns(const SolutionGrid& grid, const Correspondences& correspondences,
                                    double depth_mm);
 
