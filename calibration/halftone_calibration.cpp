@@ -32,10 +32,6 @@ glm::dvec3 mixture_sigma_t(const CmykwMixture& model, const Cmykw& m) {
   return t;
 }
 
-double delta_e(const glm::dvec3& a, const glm::dvec3& b) {
-  return ciede2000(linear_rgb_to_lab(glm::max(a, 0.0)), linear_rgb_to_lab(glm::max(b, 0.0)));
-}
-
 // "1/16", "0.25": a knot as people write it.
 std::string fraction_text(double f) {
   char text[32];
@@ -196,8 +192,8 @@ HalftoneFit fit_halftone_coverage(const PrinterProfile& profile, const Reflectan
           const CmykwMixture trial(corrected, curve);
           double error = 0.0;
           for (size_t p = 0; p < matched.size(); ++p)
-            error +=
-                delta_e(trial.predict_linear_rgb(fit.patches[singles + p].mixture), matched[p]);
+            error += ciede2000_linear_rgb(
+                trial.predict_linear_rgb(fit.patches[singles + p].mixture), matched[p]);
           if (error < best_error) {
             best_error = error;
             fit.coverage.sharing = corrected.coverage.sharing;
@@ -215,8 +211,8 @@ HalftoneFit fit_halftone_coverage(const PrinterProfile& profile, const Reflectan
   for (size_t n = 0; n < fit.patches.size(); ++n) {
     HalftonePatch& patch = fit.patches[n];
     patch.model = model.predict_linear_rgb(patch.mixture);
-    patch.delta_e00 = n < singles ? delta_e(patch.voxels, patch.homogeneous)
-                                  : delta_e(matched[n - singles], patch.model);
+    patch.delta_e00 = n < singles ? ciede2000_linear_rgb(patch.voxels, patch.homogeneous)
+                                  : ciede2000_linear_rgb(matched[n - singles], patch.model);
   }
   fit.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return fit;
@@ -249,7 +245,7 @@ std::vector<HalftonePatch> check_tonal_model(
     patch.voxels = voxels.linear_rgb;
     patch.voxels_se = voxels.stderr_of_mean;
     patch.homogeneous = homogeneous.linear_rgb;
-    patch.delta_e00 = delta_e(patch.voxels, patch.homogeneous);
+    patch.delta_e00 = ciede2000_linear_rgb(patch.voxels, patch.homogeneous);
     if (log) {
       char line[200];
       std::snprintf(line, sizeof line,

@@ -29,10 +29,6 @@ namespace {
 constexpr MaterialRole kFitted[] = {MaterialRole::White, MaterialRole::Black, MaterialRole::Cyan,
                                     MaterialRole::Magenta, MaterialRole::Yellow};
 
-double delta_e(const glm::dvec3& a, const glm::dvec3& b) {
-  return ciede2000(linear_rgb_to_lab(a), linear_rgb_to_lab(b));
-}
-
 std::string folded(const std::string& name) {
   std::string out;
   for (char c : lower(name))
@@ -260,7 +256,8 @@ MaterialFit fit_materials(const PrinterProfile& profile,
     if (roles[p].pure) fitted_patches.push_back(p);
   auto mean_de00 = [&](const std::vector<glm::dvec3>& predicted) {
     double sum = 0.0;
-    for (size_t p : fitted_patches) sum += delta_e(predicted[p], measured[p].linear_rgb);
+    for (size_t p : fitted_patches)
+      sum += ciede2000_linear_rgb(predicted[p], measured[p].linear_rgb);
     return fitted_patches.empty() ? 0.0 : sum / double(fitted_patches.size());
   };
 
@@ -364,7 +361,7 @@ MaterialFit fit_materials(const PrinterProfile& profile,
       auto cost = [&](const std::vector<glm::dvec3>& f, const LogCoefficients& x) {
         double sum = 0.0;
         for (size_t i = 0; i < patches.size(); ++i) {
-          const double e = delta_e(f[i], measured[patches[i]].linear_rgb) / noise;
+          const double e = ciede2000_linear_rgb(f[i], measured[patches[i]].linear_rgb) / noise;
           sum += e * e;
         }
         for (int ch = 0; ch < 3; ++ch)
@@ -413,8 +410,8 @@ MaterialFit fit_materials(const PrinterProfile& profile,
     MaterialFitPatch& r = fit.patches[p];
     r.before = predictor.walk(voxels[p], std::uint64_t(r.id), &before, quiet).linear_rgb;
     r.after = walk(p);
-    r.de00_before = delta_e(r.before, r.measured);
-    r.de00_after = delta_e(r.after, r.measured);
+    r.de00_before = ciede2000_linear_rgb(r.before, r.measured);
+    r.de00_after = ciede2000_linear_rgb(r.after, r.measured);
   }
   interrupter.end();
   fit.materials = trial.materials;

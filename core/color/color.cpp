@@ -202,6 +202,11 @@ double ciede2000(const glm::dvec3& lab1, const glm::dvec3& lab2) {
   return std::sqrt(std::max(0.0, l * l + c * c + h * h + R_T * c * h));
 }
 
+double ciede2000_linear_rgb(const glm::dvec3& rgb1, const glm::dvec3& rgb2) {
+  return ciede2000(linear_rgb_to_lab(glm::clamp(rgb1, 0.0, 1.0)),
+                   linear_rgb_to_lab(glm::clamp(rgb2, 0.0, 1.0)));
+}
+
 double cie94(const glm::dvec3& lab_reference, const glm::dvec3& lab_sample) {
   // Graphic-arts weights: kL = 1, K1 = 0.045, K2 = 0.015; S_C and S_H use the reference chroma,
   // which is why the difference is not symmetric.

@@ -33,6 +33,9 @@ glm::dvec3 linear_rgb_to_lab_d50(const glm::dvec3& rgb);
 
 /// CIEDE2000 colour difference between two CIELAB colours (kL = kC = kH = 1).
 double ciede2000(const glm::dvec3& lab1, const glm::dvec3& lab2);
+/// CIEDE2000 between two reflectances in linear RGB, each clamped to [0, 1] first: a Monte Carlo
+/// estimate can leave the range by its noise, and the cube root of CIELAB is not defined below 0.
+double ciede2000_linear_rgb(const glm::dvec3& rgb1, const glm::dvec3& rgb2);
 /// CIE94 colour difference (graphic arts weights), reference colour first.
 double cie94(const glm::dvec3& lab_reference, const glm::dvec3& lab_sample);
 

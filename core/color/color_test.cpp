@@ -156,6 +156,19 @@ TEST(Ciede2000, IsZeroForEqualColours) {
   EXPECT_DOUBLE_EQ(ciede2000({0, 0, 0}, {0, 0, 0}), 0.0);
 }
 
+TEST(Ciede2000, OfLinearRgbClampsReflectancesToTheUnitRange) {
+  // Linear grey 0.18 is L* 49.496 (CIE 1976: 116 * 0.18^(1/3) - 16); black is L* 0. A neutral
+  // pair differs in lightness only, and CIEDE2000's S_L = 1 + 0.015 (L - 50)^2 / sqrt(20 +
+  // (L - 50)^2) at the mean lightness 24.748: 1.3730, so 49.496 / 1.3730 = 36.05.
+  EXPECT_NEAR(ciede2000_linear_rgb(glm::dvec3(0.18), glm::dvec3(0.0)), 36.05, 0.01);
+  // Out of range (a noisy Monte Carlo estimate) reads as the nearest reflectance.
+  EXPECT_DOUBLE_EQ(ciede2000_linear_rgb(glm::dvec3(1.02, 0.5, -0.01), glm::dvec3(1.0, 0.5, 0.0)),
+                   0.0);
+  EXPECT_DOUBLE_EQ(ciede2000_linear_rgb(glm::dvec3(0.3, 0.2, 0.1), glm::dvec3(0.1, 0.2, 0.3)),
+                   ciede2000(linear_rgb_to_lab(glm::dvec3(0.3, 0.2, 0.1)),
+                             linear_rgb_to_lab(glm::dvec3(0.1, 0.2, 0.3))));
+}
+
 TEST(Cie94, GraphicArtsWeights) {
   // Lightness differences are unweighted.
   EXPECT_NEAR(cie94({50, 0, 0}, {45, 0, 0}), 5.0, 1e-12);

@@ -132,8 +132,7 @@ FaceCrossTalk face_cross_talk(const JobState& job, const std::vector<glm::dvec3>
     prediction.push_back(predicted[s]);
     aimed.push_back(glm::dvec3(job.mapped_targets[s]));
     other.push_back(glm::dvec3(job.grid.samples[size_t(o)].target));
-    sum += ciede2000(linear_rgb_to_lab(glm::clamp(glm::dvec3(sample.target), 0.0, 1.0)),
-                     linear_rgb_to_lab(glm::clamp(predicted[s], 0.0, 1.0)));
+    sum += ciede2000_linear_rgb(glm::dvec3(sample.target), predicted[s]);
   }
   out.samples = prediction.size();
   if (out.samples == 0) return out;

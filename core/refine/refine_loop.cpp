@@ -54,8 +54,7 @@ std::vector<double> delta_e_per_sample(const std::vector<glm::vec3>& targets,
                                        const std::vector<glm::dvec3>& predicted) {
   std::vector<double> delta_e(targets.size());
   for (size_t s = 0; s < targets.size(); ++s)
-    delta_e[s] = ciede2000(linear_rgb_to_lab(glm::dvec3(targets[s])),
-                           linear_rgb_to_lab(glm::clamp(predicted[s], 0.0, 1.0)));
+    delta_e[s] = ciede2000_linear_rgb(glm::dvec3(targets[s]), predicted[s]);
   return delta_e;
 }
 
