@@ -174,12 +174,12 @@ size_t compute_further_correspondences(const SolutionGrid& grid, const MeshRays&
   };
 
   const uint64_t block = 256;
-  parallel_for_in_waves((k.size() + block - 1) / block, 8, interrupter,
-                        "cancelled in the multi-surface correspondences", [&](uint64_t b) {
-                          for (size_t i = b * block;
-                               i < std::min<size_t>(k.size(), (b + 1) * block); ++i)
-                            voxel_work(i);
-                        });
+  parallel_stage_in_waves(
+      (k.size() + block - 1) / block, 0, interrupter, "multi-surface correspondences",
+      "cancelled in the multi-surface correspondences", [&](uint64_t b) {
+        for (size_t i = b * block; i < std::min<size_t>(k.size(), (b + 1) * block); ++i)
+          voxel_work(i);
+      });
   return size_t(std::count_if(k.further.begin(), k.further.end(),
                               [](const auto& further) { return further[0] >= 0; }));
 }

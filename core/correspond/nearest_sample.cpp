@@ -52,6 +52,7 @@ std::vector<int> closest_neighbour_samples(const SolutionGrid& grid,
 
 openvdb::Int32Grid::Ptr compute_nearest_samples(const SolutionGrid& grid, double max_depth_mm,
                                                 double max_height_mm, Interrupter& interrupter) {
+  interrupter.start("nearest samples");
   const double h = grid.voxel_mm;
   openvdb::Int32Grid::Ptr nearest = openvdb::Int32Grid::create(-1);
   nearest->setTransform(grid.sdf->transform().copy());
@@ -109,6 +110,7 @@ openvdb::Int32Grid::Ptr compute_nearest_samples(const SolutionGrid& grid, double
       }
     if (changed == 0) break;
   }
+  interrupter.end();
   return nearest;
 }
 

@@ -55,8 +55,9 @@ ThinParts find_thin_parts(const SolutionGrid& grid, const MeshRays& rays,
   // Off the sample's own triangle, well above float rounding of positions on tray-sized prints.
   const double tnear = 1e-3;
   const uint64_t block = 4096;
-  parallel_for_in_waves(
-      (n + block - 1) / block, 4, interrupter, "cancelled in the thin parts", [&](uint64_t b) {
+  parallel_stage_in_waves(
+      (n + block - 1) / block, 0, interrupter, "thin parts", "cancelled in the thin parts",
+      [&](uint64_t b) {
         for (size_t s = b * block; s < std::min<size_t>(n, (b + 1) * block); ++s) {
           const SurfaceSample& sample = grid.samples[s];
           const glm::dvec3 n0 = glm::normalize(glm::dvec3(sample.normal));

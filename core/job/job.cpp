@@ -145,10 +145,8 @@ JobState prepare_job(Scene scene, const PrinterProfile& profile, const JobSettin
   job.done |= kStepGamutMapped;
   interrupter.end();
 
-  interrupter.start("correspond");
   const openvdb::Int32Grid::Ptr nearest =
       compute_nearest_samples(job.grid, depth + h, 1.5 * h, interrupter);
-  interrupter.end();
   job.correspondences =
       compute_iso_layers(job.grid, job.scene, job.welded, *nearest, depth, 1.5 * h, interrupter);
   job.done |= kStepCorresponded;
@@ -159,18 +157,14 @@ JobState prepare_job(Scene scene, const PrinterProfile& profile, const JobSettin
   if (compensate || settings.report) {
     const MeshRays rays(job.scene);
     const SampleLocator locator(job.grid);
-    interrupter.start("thin parts");
     job.thin = find_thin_parts(job.grid, rays, locator, settings.thin_mm, interrupter);
-    interrupter.end();
     job.done |= kStepThinParts;
     const bool thin = job.thin.thin_count() > 0 && settings.mode == PrintMode::Compensate;
     if (thin && settings.multi_connections) {
-      interrupter.start("multi-surface correspondences");
       MultiSurfaceOptions options = settings.multi_surface;
       options.seed = settings.seed;
       job.multi_connected_voxels = compute_further_correspondences(
           job.grid, rays, locator, job.thin, options, job.correspondences, interrupter);
-      interrupter.end();
       job.done |= kStepMultiConnected;
     }
     if (thin && settings.content_aware) {
