@@ -35,7 +35,7 @@ SampleFilter::SampleFilter(const SolutionGrid& grid, double sigma_voxels) {
       for (int dy = -1; dy <= 1; ++dy)
         for (int dx = -1; dx <= 1; ++dx) {
           const int32_t t = access.getValue(me.voxel.offsetBy(dx, dy, dz));
-          if (t < 0 || glm::dot(grid.samples[size_t(t)].normal, me.normal) < 0.5f) continue;
+          if (t < 0 || !same_face(grid.samples[size_t(t)], me)) continue;
           const double d2 = double(dx * dx + dy * dy + dz * dz);
           const double w = std::exp(-0.5 * d2 / (sigma_voxels * sigma_voxels));
           neighbour_.push_back(t);

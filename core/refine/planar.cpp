@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <cmath>
 #include <glm/common.hpp>
-#include <glm/geometric.hpp>
 
 #include "core/common/error.h"
 
@@ -32,10 +31,9 @@ PlanarColumns build_planar_columns(const SolutionGrid& grid, const Correspondenc
                              int(std::lround(q.z / h)));
       const int32_t i = access.getValue(c);
       if (i < 0 || i == last) continue;
-      // A voxel nearest to a sample of another face (normals more than 60 degrees apart) is not
-      // under this texel: the column ends there.
+      // A voxel nearest to a sample of another face is not under this texel: the column ends.
       const int32_t owner = correspondences.nearest[size_t(i)];
-      if (owner >= 0 && glm::dot(glm::dvec3(grid.samples[size_t(owner)].normal), n) < 0.5) break;
+      if (owner >= 0 && !same_face(grid.samples[size_t(owner)], sample)) break;
       columns.voxel.push_back(size_t(i));
       last = i;
     }

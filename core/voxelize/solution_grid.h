@@ -5,6 +5,7 @@
 #include <openvdb/openvdb.h>
 
 #include <cstdint>
+#include <glm/geometric.hpp>
 #include <glm/vec3.hpp>
 #include <vector>
 
@@ -21,6 +22,12 @@ struct SurfaceSample {
   openvdb::Coord voxel;                ///< the surface voxel it belongs to
   uint32_t triangle = 0;               ///< closest triangle of the scene
 };
+
+/// Whether two samples lie on the same face of the surface: their normals less than 60 degrees
+/// apart. Where the residual filter mixes samples and where a planar column ends.
+inline bool same_face(const SurfaceSample& a, const SurfaceSample& b) {
+  return glm::dot(a.normal, b.normal) >= 0.5f;
+}
 
 /// The voxelized object. Voxel (i, j, k) has its centre at (i, j, k) * voxel_mm.
 struct SolutionGrid {
