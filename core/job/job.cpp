@@ -219,9 +219,14 @@ void refine_job(JobState& job, const PrinterProfile& profile, const JobSettings&
       refine_planar(*columns, residual, parameters, values);
     };
   } else {
-    update = [&job, parameters = loop.parameters](const std::vector<glm::dvec3>& residual,
-                                                  SolutionValues& values) {
-      refine_solution(job.correspondences, residual, parameters, values);
+    // Samples are about as dense as voxels: give those that own no voxel of a layer the one
+    // straight below them (LayerStandIns; none on flat faces).
+    auto stand_ins = std::make_shared<LayerStandIns>(find_layer_stand_ins(
+        job.correspondences,
+        build_planar_columns(job.grid, job.correspondences, settings.compensation_depth_mm)));
+    update = [&job, stand_ins, parameters = loop.parameters](
+                 const std::vector<glm::dvec3>& residual, SolutionValues& values) {
+      refine_solution(job.correspondences, residual, parameters, values, stand_ins.get());
     };
   }
   run_refine_loop(job.grid, job.correspondences, job.mapped_targets, boundary, job.printer, profile,

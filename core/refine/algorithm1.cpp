@@ -85,17 +85,44 @@ std::vector<glm::dvec3> lighten(const Correspondences& k, const std::vector<glm:
   return excess.take();
 }
 
-// Darken(D-): from the surface down along the nearest correspondences.
+// Darken(D-): from the surface down along the nearest correspondences. A voxel that stands in
+// for samples owning none of its layer darkens by the mean of its owner's and their residuals,
+// and what it cannot take travels on for each of them.
 void darken(const Correspondences& k, const std::vector<glm::dvec3>& negative,
-            const RefineParameters& parameters, SolutionValues& values) {
+            const RefineParameters& parameters, const LayerStandIns* stand_ins,
+            SolutionValues& values) {
   LayerCarry carry(negative);
+  std::vector<glm::dvec3> shared, overflow;  // per voxel of the layer
+  std::vector<uint32_t> sharing;
   for (int z = 0; z < k.layers(); ++z) {
-    for (size_t i = k.layer_begin[size_t(z)]; i < k.layer_begin[size_t(z) + 1]; ++i) {
+    const size_t begin = k.layer_begin[size_t(z)], end = k.layer_begin[size_t(z) + 1];
+    size_t first = 0, last = 0;  // the layer's stand-ins
+    if (stand_ins != nullptr && size_t(z) + 1 < stand_ins->layer_begin.size()) {
+      first = stand_ins->layer_begin[size_t(z)];
+      last = stand_ins->layer_begin[size_t(z) + 1];
+    }
+    if (first < last) {
+      shared.assign(end - begin, glm::dvec3(0.0));
+      sharing.assign(end - begin, 0);
+      overflow.assign(end - begin, glm::dvec3(0.0));
+      for (size_t j = first; j < last; ++j) {
+        shared[stand_ins->voxel[j] - begin] += carry.carried(stand_ins->sample[j]);
+        ++sharing[stand_ins->voxel[j] - begin];
+      }
+    }
+    for (size_t i = begin; i < end; ++i) {
       const int32_t s = k.nearest[i];
-      const glm::dvec3 v = glm::dvec3(values[i]) + parameters.c_p * carry.carried(s);
-      carry.pass_on(s, glm::clamp(parameters.c_a * v, -2.0, 0.0));
+      glm::dvec3 d = carry.carried(s);
+      if (first < last && sharing[i - begin] > 0)
+        d = (d + shared[i - begin]) / double(1 + sharing[i - begin]);
+      const glm::dvec3 v = glm::dvec3(values[i]) + parameters.c_p * d;
+      const glm::dvec3 over = glm::clamp(parameters.c_a * v, -2.0, 0.0);
+      carry.pass_on(s, over);
+      if (first < last) overflow[i - begin] = over;
       values[i] = glm::vec3(clamp01(v));
     }
+    for (size_t j = first; j < last; ++j)
+      carry.pass_on(stand_ins->sample[j], overflow[stand_ins->voxel[j] - begin]);
     carry.end_layer();
   }
 }
@@ -109,7 +136,7 @@ double negotiation_influence(const RefineParameters& parameters, double distance
 
 void refine_solution(const Correspondences& correspondences,
                      const std::vector<glm::dvec3>& residual, const RefineParameters& parameters,
-                     SolutionValues& values) {
+                     SolutionValues& values, const LayerStandIns* stand_ins) {
   if (values.size() != correspondences.size())
     throw Error("refine: solution and correspondences differ in size");
   std::vector<glm::dvec3> positive(residual.size()), negative(residual.size());
@@ -121,7 +148,7 @@ void refine_solution(const Correspondences& correspondences,
   positive = lighten(
       k, positive, parameters, [&](size_t i) { return k.nearest[i]; },
       [&](size_t i) { return double(k.depth_mm[i]); }, [](size_t) { return 1.0; }, values);
-  darken(k, negative, parameters, values);
+  darken(k, negative, parameters, stand_ins, values);
   // The secondary passes of thin parts (§5.2): what a side could not lighten on its own goes
   // into the voxels of the other sides nearest to it first. "Near the surface" is near the
   // further sample's side: a thin wall's voxels all lie within 0.25 mm of their nearest face.

@@ -24,6 +24,17 @@ struct RefineParameters {
   double negotiation_length_mm = 0.65;
 };
 
+/// Voxels that stand in for a surface sample in the iso-layers where it owns none. Samples are
+/// about as dense as solution voxels, and under a convex surface the voxels of a layer get fewer
+/// with depth, so some samples are nobody's nearest in a layer; their darkening then goes into
+/// the voxel of that layer straight below them (their column, planar.h), shared with its owner,
+/// instead of waiting for a deeper layer. Entries of layer z: [layer_begin[z], layer_begin[z+1]).
+struct LayerStandIns {
+  std::vector<size_t> layer_begin;
+  std::vector<int32_t> sample;
+  std::vector<size_t> voxel;  ///< index into the correspondences, a voxel of that layer
+};
+
 /// The share exp(-distance / negotiation_length_mm) of a further sample's residual that a voxel
 /// `distance_mm` from it takes in the secondary Lighten passes (1 when the length is 0).
 double negotiation_influence(const RefineParameters& parameters, double distance_mm);
@@ -33,8 +44,9 @@ double negotiation_influence(const RefineParameters& parameters, double distance
 /// iso-layer every voxel reads the residual its sample carried into the layer, and the residual
 /// carried on is the mean over the layer's voxels of that sample, so the result depends on
 /// neither visiting order nor threads. Values stay in [0, 1].
+/// With `stand_ins`, Darken also gives each sample the voxels that stand in for it.
 void refine_solution(const Correspondences& correspondences,
                      const std::vector<glm::dvec3>& residual, const RefineParameters& parameters,
-                     SolutionValues& values);
+                     SolutionValues& values, const LayerStandIns* stand_ins = nullptr);
 
 }  // namespace unscatter

@@ -77,6 +77,35 @@ TEST(Algorithm1, ALayerPassesOnTheMeanOverItsVoxelsWhateverTheirOrder) {
   expect_values(swapped, {0.3f, 0.0f, 0.9f});
 }
 
+TEST(Algorithm1, AVoxelStandingInForASampleDarkensByTheMeanAndPassesOnForBoth) {
+  // Layer 0: a (sample 0), b (sample 1); layer 1: c (sample 0 only, standing in for sample 1);
+  // layer 2: d (sample 1), e (sample 0).
+  Correspondences k;
+  k.layer_mm = 0.1;
+  k.voxel = {openvdb::Coord(0, 0, 0), openvdb::Coord(1, 0, 0), openvdb::Coord(0, 0, -1),
+             openvdb::Coord(1, 0, -2), openvdb::Coord(0, 0, -2)};
+  k.nearest = {0, 1, 0, 1, 0};
+  k.depth_mm = {0.0f, 0.0f, 0.1f, 0.2f, 0.2f};
+  k.layer_begin = {0, 2, 3, 5};
+  LayerStandIns stand_ins;
+  stand_ins.layer_begin = {0, 0, 1, 1};
+  stand_ins.sample = {1};
+  stand_ins.voxel = {2};
+  const std::vector<glm::dvec3> residual = {glm::dvec3(-0.4), glm::dvec3(-0.8)};
+  const SolutionValues start = {glm::vec3(0.1f), glm::vec3(0.1f), glm::vec3(0.2f), glm::vec3(1.0f),
+                                glm::vec3(1.0f)};
+  // Layer 0: a 0.1 - 0.2 -> 0, sends -0.4; b 0.1 - 0.4 -> 0, sends -1.2. Layer 1: c takes the
+  // mean of -0.4 and -1.2: 0.2 + 0.5 * -0.8 = -0.2 -> 0, and sends -0.8 on for both samples.
+  // Layer 2: d and e 1 - 0.4 = 0.6.
+  SolutionValues values = start;
+  refine_solution(k, residual, RefineParameters{}, values, &stand_ins);
+  expect_values(values, {0.0f, 0.0f, 0.0f, 0.6f, 0.6f});
+  // Without it sample 1 skips layer 1: c 0.2 - 0.2 = 0 sends 0, and d takes -1.2: 0.4.
+  values = start;
+  refine_solution(k, residual, RefineParameters{}, values);
+  expect_values(values, {0.0f, 0.0f, 0.0f, 0.4f, 1.0f});
+}
+
 // A 0.5 mm wall, one voxel per side and layer (0, 0.1, 0.2 mm below each face): sample 0 is the
 // front, 1 the back; each voxel's further correspondence is the other face's sample, at the
 // wall's thickness less its depth.

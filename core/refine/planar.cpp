@@ -42,6 +42,48 @@ PlanarColumns build_planar_columns(const SolutionGrid& grid, const Correspondenc
   return columns;
 }
 
+LayerStandIns find_layer_stand_ins(const Correspondences& correspondences,
+                                   const PlanarColumns& columns) {
+  const size_t layers = size_t(std::max(correspondences.layers(), 0));
+  const size_t samples = columns.begin.empty() ? 0 : columns.begin.size() - 1;
+  std::vector<int32_t> layer_of(correspondences.size(), -1);
+  for (size_t z = 0; z < layers; ++z)
+    for (size_t i = correspondences.layer_begin[z]; i < correspondences.layer_begin[z + 1]; ++i)
+      layer_of[i] = int32_t(z);
+  // covered[s * layers + z]: sample s owns a voxel of layer z, or has its stand-in there.
+  std::vector<uint8_t> covered(samples * layers, 0);
+  for (size_t i = 0; i < correspondences.size(); ++i) {
+    const int32_t s = correspondences.nearest[i];
+    if (s >= 0 && size_t(s) < samples && layer_of[i] >= 0)
+      covered[size_t(s) * layers + size_t(layer_of[i])] = 1;
+  }
+  std::vector<size_t> count(layers, 0);
+  std::vector<std::pair<int32_t, size_t>> found;  // (layer, column voxel), sample order
+  std::vector<int32_t> found_sample;
+  for (size_t s = 0; s < samples; ++s)
+    for (size_t k = columns.begin[s]; k < columns.begin[s + 1]; ++k) {
+      const size_t i = columns.voxel[k];
+      const int32_t z = layer_of[i];
+      if (z < 0 || covered[s * layers + size_t(z)]) continue;
+      covered[s * layers + size_t(z)] = 1;
+      found.push_back({z, i});
+      found_sample.push_back(int32_t(s));
+      ++count[size_t(z)];
+    }
+  LayerStandIns out;
+  out.layer_begin.assign(layers + 1, 0);
+  for (size_t z = 0; z < layers; ++z) out.layer_begin[z + 1] = out.layer_begin[z] + count[z];
+  out.sample.resize(found.size());
+  out.voxel.resize(found.size());
+  std::vector<size_t> next(out.layer_begin.begin(), out.layer_begin.end() - 1);
+  for (size_t f = 0; f < found.size(); ++f) {
+    const size_t at = next[size_t(found[f].first)]++;
+    out.sample[at] = found_sample[f];
+    out.voxel[at] = found[f].second;
+  }
+  return out;
+}
+
 void refine_planar(const PlanarColumns& columns, const std::vector<glm::dvec3>& residual,
                    const RefineParameters& parameters, SolutionValues& values) {
   if (columns.begin.size() != residual.size() + 1)

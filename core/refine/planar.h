@@ -26,6 +26,11 @@ struct PlanarColumns {
 PlanarColumns build_planar_columns(const SolutionGrid& grid, const Correspondences& correspondences,
                                    double depth_mm);
 
+/// The voxels that stand in for each sample in the iso-layers where it owns none: in each such
+/// layer, the first voxel of its column that lies in it (LayerStandIns).
+LayerStandIns find_layer_stand_ins(const Correspondences& correspondences,
+                                   const PlanarColumns& columns);
+
 /// One planar update of `values` from the residual per sample. Order-free: every column is
 /// worked out from the same starting values, and a voxel in several columns takes the mean of
 /// their results.

@@ -83,5 +83,59 @@ TEST(PlanarColumns, EndWhereTheVolumeLiesUnderAnotherFace) {
   EXPECT_EQ(full, mid);
 }
 
+// Under a convex surface a layer holds fewer voxels than the surface has samples, so some samples
+// own none of it; each then gets the voxel of its column in that layer. On a flat face every
+// sample owns a voxel of every layer and none is needed.
+TEST(LayerStandIns, StandInBelowTheSampleWhereItOwnsNoVoxelOfALayer) {
+  JobSettings settings;  // compensate: correspondences down to 3 mm
+  settings.placement.up = UpAxis::Z;
+  Diagnostics diagnostics;
+  const JobState sphere =
+      prepare_job(testing::make_icosphere(4.0, glm::dvec3(0.0), 5),
+                  testing::shipped_profile("j750"), settings, null_interrupter(), diagnostics);
+  const Correspondences& k = sphere.correspondences;
+  const double h = sphere.grid.voxel_mm;
+  const LayerStandIns stand_ins =
+      find_layer_stand_ins(k, build_planar_columns(sphere.grid, k, 3.0));
+  ASSERT_EQ(stand_ins.layer_begin.size(), size_t(k.layers()) + 1);
+  std::vector<std::vector<bool>> owns(sphere.grid.samples.size(),
+                                      std::vector<bool>(size_t(k.layers()), false));
+  for (int z = 0; z < k.layers(); ++z)
+    for (size_t i = k.layer_begin[size_t(z)]; i < k.layer_begin[size_t(z) + 1]; ++i)
+      owns[size_t(k.nearest[i])][size_t(z)] = true;
+  size_t off_line = 0;
+  for (int z = 0; z < k.layers(); ++z) {
+    std::vector<bool> seen(sphere.grid.samples.size(), false);
+    for (size_t j = stand_ins.layer_begin[size_t(z)]; j < stand_ins.layer_begin[size_t(z) + 1];
+         ++j) {
+      const size_t s = size_t(stand_ins.sample[j]), i = stand_ins.voxel[j];
+      ASSERT_GE(i, k.layer_begin[size_t(z)]);
+      ASSERT_LT(i, k.layer_begin[size_t(z) + 1]);
+      EXPECT_FALSE(owns[s][size_t(z)]) << "sample " << s << " owns a voxel of layer " << z;
+      EXPECT_FALSE(seen[s]) << "sample " << s << " twice in layer " << z;
+      seen[s] = true;
+      // On the sample's column: within a voxel of the line down its inward normal.
+      const SurfaceSample& sample = sphere.grid.samples[s];
+      const glm::dvec3 c = glm::dvec3(k.voxel[i].x(), k.voxel[i].y(), k.voxel[i].z()) * h;
+      const glm::dvec3 p(sample.position), n(sample.normal);
+      const glm::dvec3 along = p + glm::dot(c - p, n) * n;
+      if (glm::length(c - along) > h) ++off_line;
+    }
+  }
+  const size_t total = stand_ins.sample.size();
+  std::printf("4 mm sphere: %zu samples, %d layers, %zu stand-ins\n", sphere.grid.samples.size(),
+              k.layers(), total);
+  EXPECT_GT(total, sphere.grid.samples.size());  // about one per sample and several layers
+  EXPECT_EQ(off_line, 0u);
+
+  // A slab: no sample needs one.
+  const JobState slab =
+      prepare_job(testing::make_box(glm::dvec3(8.0, 8.0, 4.0)), testing::shipped_profile("j750"),
+                  settings, null_interrupter(), diagnostics);
+  const LayerStandIns flat = find_layer_stand_ins(
+      slab.correspondences, build_planar_columns(slab.grid, slab.correspondences, 3.0));
+  EXPECT_EQ(flat.sample.size(), 0u);
+}
+
 }  // namespace
 }  // namespace unscatter
