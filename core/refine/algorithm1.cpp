@@ -96,11 +96,9 @@ void darken(const Correspondences& k, const std::vector<glm::dvec3>& negative,
   std::vector<uint32_t> sharing;
   for (int z = 0; z < k.layers(); ++z) {
     const size_t begin = k.layer_begin[size_t(z)], end = k.layer_begin[size_t(z) + 1];
-    size_t first = 0, last = 0;  // the layer's stand-ins
-    if (stand_ins != nullptr && size_t(z) + 1 < stand_ins->layer_begin.size()) {
-      first = stand_ins->layer_begin[size_t(z)];
-      last = stand_ins->layer_begin[size_t(z) + 1];
-    }
+    // The layer's stand-ins.
+    const size_t first = stand_ins ? stand_ins->layer_begin[size_t(z)] : 0;
+    const size_t last = stand_ins ? stand_ins->layer_begin[size_t(z) + 1] : 0;
     if (first < last) {
       shared.assign(end - begin, glm::dvec3(0.0));
       sharing.assign(end - begin, 0);
@@ -139,6 +137,8 @@ void refine_solution(const Correspondences& correspondences,
                      SolutionValues& values, const LayerStandIns* stand_ins) {
   if (values.size() != correspondences.size())
     throw Error("refine: solution and correspondences differ in size");
+  if (stand_ins && stand_ins->layer_begin.size() != size_t(correspondences.layers()) + 1)
+    throw Error("refine: stand-in voxels and correspondences differ in layers");
   std::vector<glm::dvec3> positive(residual.size()), negative(residual.size());
   for (size_t s = 0; s < residual.size(); ++s) {
     positive[s] = glm::max(residual[s], 0.0);

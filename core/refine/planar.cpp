@@ -57,29 +57,23 @@ LayerStandIns find_layer_stand_ins(const Correspondences& correspondences,
     if (s >= 0 && size_t(s) < samples && layer_of[i] >= 0)
       covered[size_t(s) * layers + size_t(layer_of[i])] = 1;
   }
-  std::vector<size_t> count(layers, 0);
-  std::vector<std::pair<int32_t, size_t>> found;  // (layer, column voxel), sample order
-  std::vector<int32_t> found_sample;
+  std::vector<std::vector<std::pair<int32_t, size_t>>> by_layer(layers);  // (sample, voxel)
   for (size_t s = 0; s < samples; ++s)
     for (size_t k = columns.begin[s]; k < columns.begin[s + 1]; ++k) {
       const size_t i = columns.voxel[k];
       const int32_t z = layer_of[i];
       if (z < 0 || covered[s * layers + size_t(z)]) continue;
       covered[s * layers + size_t(z)] = 1;
-      found.push_back({z, i});
-      found_sample.push_back(int32_t(s));
-      ++count[size_t(z)];
+      by_layer[size_t(z)].push_back({int32_t(s), i});
     }
   LayerStandIns out;
-  out.layer_begin.assign(layers + 1, 0);
-  for (size_t z = 0; z < layers; ++z) out.layer_begin[z + 1] = out.layer_begin[z] + count[z];
-  out.sample.resize(found.size());
-  out.voxel.resize(found.size());
-  std::vector<size_t> next(out.layer_begin.begin(), out.layer_begin.end() - 1);
-  for (size_t f = 0; f < found.size(); ++f) {
-    const size_t at = next[size_t(found[f].first)]++;
-    out.sample[at] = found_sample[f];
-    out.voxel[at] = found[f].second;
+  out.layer_begin.push_back(0);
+  for (const auto& layer : by_layer) {
+    for (const auto& [s, i] : layer) {
+      out.sample.push_back(s);
+      out.voxel.push_back(i);
+    }
+    out.layer_begin.push_back(out.sample.size());
   }
   return out;
 }
