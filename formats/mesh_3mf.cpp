@@ -399,8 +399,6 @@ class Reader {
             where + ": no texture " + std::to_string(id));
       check(NMR::lib3mf_texture2d_getattachment(texture.get(), attachment.out()), texture.get(),
             where + ": the texture has no image");
-      NMR::eModelTexture2DType content = NMR::MODELTEXTURETYPE_UNKNOWN;
-      check(NMR::lib3mf_texture2d_getcontenttype(texture.get(), &content), texture.get(), where);
       ULONG64 size = 0;
       check(NMR::lib3mf_attachment_getstreamsize(attachment.get(), &size), attachment.get(), where);
       if (size > kMaxPackageBytes) fail(path_, where + ": texture image too large");
@@ -409,11 +407,9 @@ class Reader {
         check(NMR::lib3mf_attachment_writetobuffer(attachment.get(),
                                                    reinterpret_cast<BYTE*>(bytes.data()), size),
               attachment.get(), where + ": the texture's image");
-      // Named by its part in the package; lib3mf renumbers resource ids.
-      std::string name = file_label(path_) + "#" + texture_path(texture.get());
-      const std::string ext = lower_extension(name);
-      if (ext != ".png" && ext != ".jpg" && ext != ".jpeg")
-        name += content == NMR::MODELTEXTURETYPE_JPEG ? ".jpg" : ".png";
+      // Named by its part in the package (lib3mf renumbers resource ids); decoded as PNG or
+      // JPEG by its bytes, whatever its content type says.
+      const std::string name = file_label(path_) + "#" + texture_path(texture.get());
       Texture decoded = decode_texture_image(bytes, name, limits_.max_texture_pixels);
       NMR::eModelTextureTileStyle tile_u = NMR::MODELTEXTURETILESTYLE_WRAP;
       NMR::eModelTextureTileStyle tile_v = NMR::MODELTEXTURETILESTYLE_WRAP;

@@ -13,10 +13,13 @@
 #include <fstream>
 #include <glm/geometric.hpp>
 #include <limits>
+#include <memory>
 #include <sstream>
+#include <string_view>
 
 #include "core/color/color.h"
 #include "core/common/error.h"
+#include "formats/jpeg_markers.h"
 #include "formats/mesh_io_detail.h"
 
 namespace unscatter {
@@ -290,27 +293,67 @@ OIIO::ImageSpec unassociated_alpha() {
   return config;
 }
 
+// The OpenImageIO reader for a texture whose first bytes are `head`: "png" or "jpeg", the
+// image types 3MF, glTF and VRML allow; nullptr for anything else.
+const char* texture_image_format(std::string_view head) {
+  if (head.size() >= 8 && head.substr(0, 8) == std::string_view("\x89PNG\r\n\x1a\n", 8))
+    return "png";
+  if (head.size() >= 3 && head.substr(0, 3) == "\xFF\xD8\xFF") return "jpeg";
+  return nullptr;
+}
+
+const std::string not_png_or_jpeg =
+    "cannot decode image: not a PNG or JPEG image (textures must be PNG or JPEG)";
+
+// Opens `name` with the one reader `format`. ImageInput::open would, when that reader refuses
+// the bytes, offer them to each of its other ~28 readers in turn (camera raw, DICOM, FFmpeg,
+// PSD ...), parsers not made for hostile bytes.
+std::unique_ptr<OIIO::ImageInput> open_image_reader(const char* format, const std::string& name,
+                                                    const OIIO::ImageSpec& config,
+                                                    const std::string& label) {
+  auto input = OIIO::ImageInput::create(format, false, &config);
+  if (!input)
+    throw InputError(label + ": no " + format + " reader: " + library_message(OIIO::geterror()));
+  OIIO::ImageSpec spec;
+  if (!input->open(name, spec, config))
+    throw InputError(label + ": cannot decode image: " + library_message(input->geterror()));
+  return input;
+}
+
 }  // namespace
 
 Texture load_texture_image(const std::filesystem::path& path, std::uint64_t max_pixels) {
   check_input_file(path);
+  std::string head(8, '\0');
+  {
+    std::ifstream file(path, std::ios::binary);
+    file.read(head.data(), std::streamsize(head.size()));
+    head.resize(size_t(file.gcount()));
+  }
+  const char* format = texture_image_format(head);
+  if (!format) fail(path, not_png_or_jpeg);
+  // A JPEG goes through memory, to leave its metadata out (jpeg_markers.h).
+  if (std::string_view(format) == "jpeg")
+    return decode_texture_image(read_model_file(path), file_label(path), max_pixels);
   const OIIO::ImageSpec config = unassociated_alpha();
-  auto input = OIIO::ImageInput::open(path.string(), &config);
-  if (!input) fail(path, "cannot decode image: " + library_message(OIIO::geterror()));
+  auto input = open_image_reader(format, path.string(), config, file_label(path));
   return read_texture(*input, file_label(path), max_pixels);
 }
 
 Texture decode_texture_image(const std::string& bytes, const std::string& name,
                              std::uint64_t max_pixels) {
   if (bytes.empty()) throw InputError(name + ": empty image");
-  OIIO::Filesystem::IOMemReader proxy(bytes.data(), bytes.size());
+  const char* format = texture_image_format(bytes);
+  if (!format) throw InputError(name + ": " + not_png_or_jpeg);
+  const std::string jpeg =
+      std::string_view(format) == "jpeg" ? jpeg_without_metadata(bytes) : std::string();
+  const std::string& image = jpeg.empty() ? bytes : jpeg;
+  OIIO::Filesystem::IOMemReader proxy(image.data(), image.size());
   OIIO::ImageSpec config = unassociated_alpha();
   // OpenImageIO 2.4's PNG reader ignores open()'s proxy argument but takes this attribute.
   void* proxy_pointer = &proxy;
   config.attribute("oiio:ioproxy", OIIO::TypeDesc::PTR, &proxy_pointer);
-  auto input = OIIO::ImageInput::open(name, &config);
-  if (!input)
-    throw InputError(name + ": cannot decode image: " + library_message(OIIO::geterror()));
+  auto input = open_image_reader(format, name, config, name);
   return read_texture(*input, name, max_pixels);
 }
 

@@ -48,13 +48,14 @@ Scene load_3mf(const std::filesystem::path& path, Diagnostics& diagnostics,
 Scene load_vrml(const std::filesystem::path& path, Diagnostics& diagnostics,
                 const ModelLimits& limits = {});
 
-/// Decodes an 8-bit or 16-bit image file (PNG, JPEG, ...) into a linear-RGB texture, treating
-/// the stored values as sRGB. Throws InputError naming the file when it cannot be read.
+/// Decodes an 8-bit or 16-bit PNG or JPEG file (told by its first bytes, whatever its name) into
+/// a linear-RGB texture, treating the stored values as sRGB. Throws InputError naming the file
+/// when it cannot be read or is another kind of image.
 Texture load_texture_image(const std::filesystem::path& path,
                            std::uint64_t max_pixels = ModelLimits{}.max_texture_pixels);
 
-/// The same for an image held in memory (a texture inside a 3MF package). `name` chooses the
-/// decoder by its extension (".png", ".jpg") and names the image in messages.
+/// The same for an image held in memory (a texture inside a 3MF package); `name` names it in
+/// messages.
 Texture decode_texture_image(const std::string& bytes, const std::string& name,
                              std::uint64_t max_pixels = ModelLimits{}.max_texture_pixels);
 

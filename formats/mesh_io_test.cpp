@@ -719,6 +719,25 @@ TEST(MeshIoImage, SixteenBitGreyAndTransparentPixels) {
   expect_input_error([&] { load_texture_image(dir.path / "junk.png"); }, "junk.png");
 }
 
+// The reader is chosen by the first bytes and is PNG's or JPEG's only: a PNG named .tga loads,
+// and a valid PPM named .png is refused, where OpenImageIO alone would hand it to its PNM reader
+// (as it would hand a broken PNG to each of its ~28 readers, not all safe on hostile bytes).
+TEST(MeshIoImage, OnlyPngAndJpegTellingByTheirFirstBytes) {
+  TempDir dir;
+  const std::string png = base64_decode(kPngGrey16);
+  write_file(dir.path / "grey16.tga", png);
+  EXPECT_EQ(load_texture_image(dir.path / "grey16.tga").width, 2);
+  EXPECT_EQ(decode_texture_image(png, "part.jpg").width, 2);
+  const std::string jpeg = read_file(testing::source_dir() / "tests/fuzz/corpus/texture/rgb.jpg");
+  EXPECT_GT(decode_texture_image(jpeg, "part.png").width, 0);
+  const std::string ppm = std::string("P6\n1 1\n255\n") + std::string("\xff\x00\x00", 3);
+  write_file(dir.path / "red.png", ppm);
+  const std::string message =
+      expect_input_error([&] { load_texture_image(dir.path / "red.png"); }, "red.png");
+  EXPECT_TRUE(contains(message, "not a PNG or JPEG image")) << message;
+  expect_input_error([&] { decode_texture_image(ppm, "part.png"); }, "part.png");
+}
+
 // ---- broken files ----------------------------------------------------------------------------
 
 TEST(MeshIoBroken, TruncatedGlb) {

@@ -18,6 +18,7 @@ add_library(unscatter_fuzz_io STATIC
   ${PROJECT_SOURCE_DIR}/core/scene/texture.cpp
   ${PROJECT_SOURCE_DIR}/core/profile/printer_profile.cpp
   ${PROJECT_SOURCE_DIR}/formats/mesh_io.cpp
+  ${PROJECT_SOURCE_DIR}/formats/jpeg_markers.cpp
   ${PROJECT_SOURCE_DIR}/formats/mesh_gltf.cpp
   ${PROJECT_SOURCE_DIR}/formats/mesh_obj.cpp
   ${PROJECT_SOURCE_DIR}/formats/mesh_ply.cpp

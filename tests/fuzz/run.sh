@@ -8,6 +8,10 @@
 # corpus/TARGET/ and artifacts/TARGET/. Prints one line per target: executions, coverage
 # (edges, features), corpus size, and the verdict; exits non-zero if any target found a crash,
 # a leak, a timeout (10 s an input) or an allocation over 2 GiB.
+#
+# The mutations follow FUZZ_SEED (default 1): a short run from a fresh $FUZZ_BUILD (as in CI)
+# tries the same inputs on every machine, only fewer of them on a slower one. Search for
+# new findings with other seeds and longer runs: FUZZ_SEED=$RANDOM tests/fuzz/run.sh 600.
 set -euo pipefail
 cd "$(dirname "$0")/../.."
 
@@ -19,6 +23,7 @@ if [ ${#targets[@]} -eq 0 ]; then
 fi
 build=${FUZZ_BUILD:-build-fuzz}
 jobs=${JOBS:-$(nproc)}
+seed=${FUZZ_SEED:-1}
 
 mkdir -p "$build"
 cmake -S . -B "$build" -DUNSCATTER_FUZZ=ON -DCMAKE_BUILD_TYPE=RelWithDebInfo \
@@ -48,7 +53,7 @@ for t in "${targets[@]}"; do
   # checked once, when the run ends, with the same suppressions.
   if [ "$t" = 3mf ]; then extra+=(-detect_leaks=0); fi
   "$build/tests/fuzz/fuzz_$t" "${extra[@]}" -max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 \
-    -malloc_limit_mb=2048 -max_len=65536 -print_final_stats=1 \
+    -malloc_limit_mb=2048 -max_len=65536 -print_final_stats=1 -seed="$seed" \
     -artifact_prefix="$artifacts/" "$corpus" "$seeds" > "$log" 2>&1 || status=$?
   execs=$(grep -o 'stat::number_of_executed_units: *[0-9]*' "$log" | grep -o '[0-9]*$' || echo 0)
   last=$(grep -E '^#[0-9]+' "$log" | tail -1 || true)
