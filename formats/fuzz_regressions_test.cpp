@@ -3,11 +3,13 @@
 // project's errors, as in the fuzz target, now within the normal suite's sanitizer-free build.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <filesystem>
 #include <string>
 
 #include "core/common/error.h"
 #include "formats/chart_json.h"
+#include "formats/measured_patches_io.h"
 #include "formats/mesh_io.h"
 #include "formats/profile_json.h"
 #include "tests/test_support.h"
@@ -27,6 +29,10 @@ std::string read_as(const std::string& kind, const fs::path& file) {
       load_profile(file, {}, ProfileUse::Base);
     } else if (kind == "chart_json") {
       read_chart_description(file);
+    } else if (kind == "measured_patches") {
+      for (const MeasuredPatch& p : read_measured_patches(file))
+        if (!std::isfinite(p.linear_rgb.x + p.linear_rgb.y + p.linear_rgb.z))
+          ADD_FAILURE() << "patch " << p.id << " has a colour that is not finite";
     } else {
       load_mesh(file, diagnostics);
     }

@@ -1,6 +1,7 @@
 #include "formats/measured_patches_io.h"
 
 #include <array>
+#include <cmath>
 #include <cstdio>
 #include <fstream>
 #include <optional>
@@ -97,6 +98,14 @@ std::vector<MeasuredPatch> read_measured_patches(const std::filesystem::path& cs
     if (lab) {
       if (!(value.x >= 0.0 && value.x <= 100.0))
         fail("LAB_L " + std::to_string(value.x) + " is outside 0..100");
+      // Printed colours lie within about +-130; a huge a* or b* (1e130 is still a finite
+      // double) would overflow the conversion to linear RGB.
+      for (int c = 1; c < 3; ++c)
+        if (!(std::abs(value[c]) <= 200.0)) {
+          char shown[32];
+          std::snprintf(shown, sizeof shown, "%g", value[c]);
+          fail(header[colour_columns[size_t(c)]] + " " + shown + " is outside -200..200");
+        }
       p.lab_d50 = value;
       p.linear_rgb = lab_d50_to_linear_rgb(value);
     } else {

@@ -86,6 +86,13 @@ TEST(MeasuredPatches, DamagedFilesNameFileLineAndField) {
             std::string::npos);
   EXPECT_NE(message("SAMPLE_ID,LAB_L,LAB_A,LAB_B\n1,150,0,0\n").find("outside 0..100"),
             std::string::npos);
+  // Found by the fuzz target: a* of 8.9e129 made the patch's linear RGB infinite.
+  EXPECT_NE(message("SAMPLE_ID,LAB_L,LAB_A,LAB_B\n1,50,8.9e129,0\n")
+                .find(":2: LAB_A 8.9e+129 is outside -200..200"),
+            std::string::npos);
+  EXPECT_NE(message("SAMPLE_ID,LAB_L,LAB_A,LAB_B\n1,50,0,-201\n").find("LAB_B -201 is outside"),
+            std::string::npos);
+  EXPECT_EQ(message("SAMPLE_ID,LAB_L,LAB_A,LAB_B\n1,50,200,-200\n"), "no error");
   EXPECT_NE(message("SAMPLE_ID,RGB_R,RGB_G,RGB_B\n1,256,0,0\n").find("outside 0..255"),
             std::string::npos);
   EXPECT_NE(message("SAMPLE_ID,RGB_R,RGB_G,RGB_B\n0,1,0,0\n").find("not a patch number"),
