@@ -10,7 +10,8 @@
 # a leak, a timeout (10 s an input) or an allocation over 2 GiB.
 #
 # The mutations follow FUZZ_SEED (default 1): a short run from a fresh $FUZZ_BUILD (as in CI)
-# tries the same inputs on every machine, only fewer of them on a slower one. Search for
+# tries much the same inputs on every machine, fewer on a slower one (coverage feedback still
+# differs a little from run to run). Search for
 # new findings with other seeds and longer runs: FUZZ_SEED=$RANDOM tests/fuzz/run.sh 600.
 set -euo pipefail
 cd "$(dirname "$0")/../.."
