@@ -1,7 +1,6 @@
 #include "formats/measured_patches_io.h"
 
 #include <array>
-#include <cmath>
 #include <cstdio>
 #include <fstream>
 #include <optional>
@@ -96,15 +95,14 @@ std::vector<MeasuredPatch> read_measured_patches(const std::filesystem::path& cs
         fail(header[colour_columns[size_t(c)]] + " '" + f + "' is not a number");
     }
     if (lab) {
-      if (!(value.x >= 0.0 && value.x <= 100.0))
-        fail("LAB_L " + std::to_string(value.x) + " is outside 0..100");
-      // Printed colours lie within about +-130; a huge a* or b* (1e130 is still a finite
-      // double) would overflow the conversion to linear RGB.
-      for (int c = 1; c < 3; ++c)
-        if (!(std::abs(value[c]) <= 200.0)) {
-          char shown[32];
-          std::snprintf(shown, sizeof shown, "%g", value[c]);
-          fail(header[colour_columns[size_t(c)]] + " " + shown + " is outside -200..200");
+      // L* by definition; a* and b* of printed colours lie within about +-130, and a huge
+      // one (1e130 is still a finite double) would overflow the conversion to linear RGB.
+      const double low[3] = {0.0, -200.0, -200.0}, high[3] = {100.0, 200.0, 200.0};
+      for (int c = 0; c < 3; ++c)
+        if (!(value[c] >= low[c] && value[c] <= high[c])) {
+          char shown[96];
+          std::snprintf(shown, sizeof shown, " %g is outside %g..%g", value[c], low[c], high[c]);
+          fail(header[colour_columns[size_t(c)]] + shown);
         }
       p.lab_d50 = value;
       p.linear_rgb = lab_d50_to_linear_rgb(value);
