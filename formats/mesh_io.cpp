@@ -309,35 +309,23 @@ const std::string not_png_or_jpeg =
 // the bytes, offer them to each of its other ~28 readers in turn (camera raw, DICOM, FFmpeg,
 // PSD ...), parsers not made for hostile bytes.
 std::unique_ptr<OIIO::ImageInput> open_image_reader(const char* format, const std::string& name,
-                                                    const OIIO::ImageSpec& config,
-                                                    const std::string& label) {
+                                                    const OIIO::ImageSpec& config) {
   auto input = OIIO::ImageInput::create(format, false, &config);
   if (!input)
-    throw InputError(label + ": no " + format + " reader: " + library_message(OIIO::geterror()));
+    throw InputError(name + ": no " + format + " reader: " + library_message(OIIO::geterror()));
   OIIO::ImageSpec spec;
   if (!input->open(name, spec, config))
-    throw InputError(label + ": cannot decode image: " + library_message(input->geterror()));
+    throw InputError(name + ": cannot decode image: " + library_message(input->geterror()));
   return input;
 }
 
 }  // namespace
 
 Texture load_texture_image(const std::filesystem::path& path, std::uint64_t max_pixels) {
-  check_input_file(path);
-  std::string head(8, '\0');
-  {
-    std::ifstream file(path, std::ios::binary);
-    file.read(head.data(), std::streamsize(head.size()));
-    head.resize(size_t(file.gcount()));
-  }
-  const char* format = texture_image_format(head);
-  if (!format) fail(path, not_png_or_jpeg);
-  // A JPEG goes through memory, to leave its metadata out (jpeg_markers.h).
-  if (std::string_view(format) == "jpeg")
-    return decode_texture_image(read_model_file(path), file_label(path), max_pixels);
-  const OIIO::ImageSpec config = unassociated_alpha();
-  auto input = open_image_reader(format, path.string(), config, file_label(path));
-  return read_texture(*input, file_label(path), max_pixels);
+  // Through memory, like a texture inside a 3MF package: one path for both, and a JPEG's
+  // metadata must be cut out of its bytes anyway (jpeg_markers.h). The bytes of a PNG are
+  // seldom more than its pixels, so the peak of a read grows by at most about that.
+  return decode_texture_image(read_model_file(path), file_label(path), max_pixels);
 }
 
 Texture decode_texture_image(const std::string& bytes, const std::string& name,
@@ -353,7 +341,7 @@ Texture decode_texture_image(const std::string& bytes, const std::string& name,
   // OpenImageIO 2.4's PNG reader ignores open()'s proxy argument but takes this attribute.
   void* proxy_pointer = &proxy;
   config.attribute("oiio:ioproxy", OIIO::TypeDesc::PTR, &proxy_pointer);
-  auto input = open_image_reader(format, name, config, name);
+  auto input = open_image_reader(format, name, config);
   return read_texture(*input, name, max_pixels);
 }
 
