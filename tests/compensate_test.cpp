@@ -1,7 +1,8 @@
 // The compensate mode end to end through the `unscatter` host: it beats the direct mode on the
-// project's slab chart, resumes a killed job to the same bytes, gives the same bytes on any
-// thread count, and refuses bad input without leaving an output folder. Small charts and few
-// paths keep it fast; the full-size figures are in BENCHMARKS.md.
+// project's slab chart, keeps absorbers nearer the surface than the planar baseline, resumes a
+// killed job to the same bytes, gives the same bytes on any thread count, and refuses bad input
+// without leaving an output folder. Small charts and few paths keep it fast; the full-size figures
+// are in BENCHMARKS.md.
 #include <gtest/gtest.h>
 
 #include <cstdio>
@@ -80,6 +81,31 @@ TEST(Compensate, SlabChartBeatsDirect) {
   EXPECT_NE(page.dom.find(figure), std::string::npos) << "direct CIEDE2000 not on the page";
   EXPECT_FALSE(fs::exists(dir.path / "job.partial"));
   EXPECT_EQ(read_json(job / "job.json").at("mode"), "compensate");
+}
+
+// Paper Fig. 9: Algorithm 1 lightens the deepest absorbers first where planar lightens a whole
+// column, so it keeps absorbing material nearer the surface. The two updates part only where a
+// sample with absorbers deep below it comes out too dark; on this chart that happens under the
+// whole chart's top (on its 8 and 12 mm crops the shares come out equal), so this runs the
+// 20 mm chart at few paths. The margin is small, but it has the same sign at another seed and
+// at the default settings (BENCHMARKS.md "Fig. 9 on the whole slab chart").
+TEST(Compensate, AbsorbersStayNearerTheSurfaceThanPlanar) {
+  TempDir dir;
+  const fs::path glb = make_chart(dir, "slab", 20.0, 5.0);
+  double share[2] = {0.0, 0.0};
+  const char* modes[2] = {"compensate", "planar"};
+  for (int m = 0; m < 2; ++m) {
+    const fs::path job = dir.path / modes[m];
+    std::string out;
+    ASSERT_EQ(run_unscatter("print '" + glb.string() + "' --out '" + job.string() + "' --mode " +
+                                modes[m] + " --iterations 4 --spp 16 --report-spp 8 --quiet",
+                            &out),
+              0)
+        << out;
+    share[m] = read_json(job / "report.json").at("absorbing_share_0p5mm");
+  }
+  std::printf("absorbing voxels within 0.5 mm: compensate %.6f, planar %.6f\n", share[0], share[1]);
+  EXPECT_GT(share[0], share[1]);
 }
 
 TEST(Compensate, KilledJobResumesToTheSameBytesOnAnyThreadCount) {
