@@ -24,7 +24,14 @@ foreach(src ${TEST_SOURCES})
   unscatter_target(${name})
   target_link_libraries(${name} PRIVATE unscatter_test_support GTest::gtest_main)
   add_dependencies(${name} unscatter)
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+  # The compensate tests print whole charts; one of them runs the 20 mm slab chart twice (about
+  # 4 minutes alone, twice that beside another test).
+  if(name STREQUAL "compensate_test")
+    set(test_timeout 1500)
+  else()
+    set(test_timeout 600)
+  endif()
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT ${test_timeout})
 endforeach()
 
 # The driver ABI from C: a minimal C99 host, a driver of the wrong ABI version, and a C++
