@@ -17,7 +17,8 @@
 // (red) and 1.7x (green) more collisions against sigma_t = 24 and would carry per-channel
 // weights sigma_c / majorant whose spread adds variance. The paths' lengths also differ a lot
 // per channel (335 / 505 / 1300 collisions in the calibrated white), so sharing the walk would
-// not save work.
+// not save work. Measured on slabs of the print's materials (BENCHMARKS.md, "Faster walk",
+// tests/bench/spectral_tracking_bench_test.cpp): 24-430x less efficient in white.
 //
 // Absorption is by albedo weighting (weight *= albedo at each real collision), which is exact;
 // below kRouletteWeight an unbiased Russian roulette plays (survivors carry weight / p, so the
