@@ -152,10 +152,10 @@ CLI::App* add_print_command(CLI::App& app, PrintArgs& args) {
   print->add_flag("--reference-export", args.reference_export,
                   "Export as before the fast export (every voxel sampled, level-6 PNGs): the "
                   "same slice pixels, slower; the baseline of the export benchmark");
-  print->add_flag("--resume", args.resume,
-                  "Continue a killed compensate job from its last finished iteration (the "
-                  "checkpoint in OUT.partial/); refused when the model, profile or settings "
-                  "differ");
+  print->add_flag(
+      "--resume", args.resume,
+      "Continue a killed compensate or planar job from its last finished iteration (the "
+      "checkpoint in OUT.partial/); refused when the model, profile or settings differ");
   print->add_flag("--multi-connections,!--no-multi-connections", args.multi_connections,
                   "Thin parts: further correspondences to the other sides and Algorithm 1's "
                   "secondary lightening passes over them (paper 5.2); off by default: on the "
@@ -179,7 +179,7 @@ CLI::App* add_print_command(CLI::App& app, PrintArgs& args) {
       ->check(CLI::Range(0.0, 10.0))
       ->capture_default_str();
   print->add_flag("--report", args.report,
-                  "Predict and report also in direct mode (compensate always reports)");
+                  "Predict and report also in direct mode (compensate and planar always report)");
   print->add_option("--units", args.units,
                     "Model units: mm, cm, m, in (default mm; glTF is metres unless given)");
   print->add_option("--scale", args.scale, "Scale per model axis SX,SY,SZ (or one factor)");
@@ -299,6 +299,20 @@ void print_summary(const unscatter_driver_v1& driver, char* manifest_text, const
   driver.free_string(manifest_text);
 }
 
+// Refuses an output format the driver does not write before any work, with the message its
+// export would give only once the job has run.
+void check_output_format(const unscatter_driver_v1& driver, const std::string& format) {
+  std::string known;
+  for (size_t i = 0; i < driver.format_count(); ++i) {
+    const char* id = nullptr;
+    if (driver.format_info(i, &id, nullptr, nullptr) != UNSCATTER_OK || !id) continue;
+    if (format == id) return;
+    known += (known.empty() ? "" : ", ") + std::string(id);
+  }
+  throw InputError("--format: unknown output format '" + format + "' (formats of driver " +
+                   driver.name() + ": " + known + ")");
+}
+
 // Under mpirun, lends the driver this process's group so that the jobs' predictions are
 // shared; a driver older than revision 3 cannot, and running it on every rank would only
 // repeat the work.
@@ -412,6 +426,7 @@ int run_tray(const unscatter_driver_v1& driver, const PrintArgs& args,
 
 int run_print(const PrintArgs& args, const std::string& command_line) {
   const unscatter_driver_v1& driver = pick_driver(args.host);
+  check_output_format(driver, args.format);
   lend_process_group(driver);
   CliProgress progress(args.quiet);
   cancel_on_sigint();

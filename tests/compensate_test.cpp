@@ -203,10 +203,20 @@ TEST(Compensate, BadInputGivesAClearErrorAndNoOutput) {
     EXPECT_FALSE(fs::exists(dir.path / "job.partial")) << c.args;
   }
 
+  // An output format the driver does not write: refused before the model is even read, not
+  // after the job has run.
+  std::string out;
+  EXPECT_NE(run_unscatter("print '" + (dir.path / "missing.glb").string() + "' --out '" +
+                              job.string() + "' --quiet --format bogus",
+                          &out),
+            0);
+  EXPECT_NE(out.find("unknown output format 'bogus'"), std::string::npos) << out;
+  EXPECT_NE(out.find("voxelprint"), std::string::npos) << out;
+  EXPECT_FALSE(fs::exists(job));
+
   // A folder that is not this job's: refused, and left as it was.
   fs::create_directories(dir.path / "job.partial" / "checkpoint");
   testing::write_file(dir.path / "job.partial" / "checkpoint" / "loop.ckpt", "something else");
-  std::string out;
   EXPECT_NE(run_unscatter(print + "--resume", &out), 0);
   EXPECT_NE(out.find("not an unscatter checkpoint"), std::string::npos) << out;
   EXPECT_TRUE(fs::exists(dir.path / "job.partial" / "checkpoint" / "loop.ckpt"));
