@@ -66,7 +66,13 @@ int run_command(int argc, char** argv, const unscatter::ScaleOut& scale_out) {
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    return app.exit(e);
+    // --help and --version arrive as parse "errors" that succeed; anything else is bad usage,
+    // reported and counted as every other bad input is (exit status 1).
+    if (e.get_exit_code() == 0) return app.exit(e);
+    std::fprintf(scale_out.error_stream(),
+                 "unscatter%s: error: %s\nRun with --help for more information.\n",
+                 rank_label(scale_out).c_str(), e.what());
+    return 1;
   }
   try {
     // Only predictions are shared between ranks; commands without them run as one process.
@@ -87,6 +93,12 @@ int run_command(int argc, char** argv, const unscatter::ScaleOut& scale_out) {
     if (evaluate->parsed()) return run_evaluate(evaluate_args);
     if (volume_study->parsed()) return run_volume_study_command(volume_study_args);
     if (pair_gamut->parsed()) return run_pair_gamut_command(pair_gamut_args);
+  } catch (const CancelledError& e) {
+    // Its message already says "cancelled while ...".
+    const std::string what = e.what();
+    std::fprintf(scale_out.error_stream(), "unscatter%s: %s%s\n", rank_label(scale_out).c_str(),
+                 what.rfind("cancelled", 0) == 0 ? "" : "cancelled: ", what.c_str());
+    return 130;
   } catch (const Error& e) {
     std::fprintf(scale_out.error_stream(), "unscatter%s: error: %s\n",
                  rank_label(scale_out).c_str(), e.what());

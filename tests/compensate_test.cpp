@@ -197,7 +197,9 @@ TEST(Compensate, BadInputGivesAClearErrorAndNoOutput) {
                                    {"--resume", "no unfinished job"}};
   for (const Case& c : cases) {
     std::string out;
-    EXPECT_NE(run_unscatter(print + c.args, &out), 0) << c.args;
+    // Bad values of options are reported like any other bad input: status 1, one prefix.
+    EXPECT_EQ(run_unscatter(print + c.args, &out), 1) << c.args;
+    EXPECT_EQ(out.rfind("unscatter: error: ", 0), 0u) << c.args << ": " << out;
     EXPECT_NE(out.find(c.message), std::string::npos) << c.args << ": " << out;
     EXPECT_FALSE(fs::exists(job)) << c.args;
     EXPECT_FALSE(fs::exists(dir.path / "job.partial")) << c.args;

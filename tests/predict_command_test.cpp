@@ -105,5 +105,20 @@ TEST_F(PredictCommand, ReportSaysWhichWalkPredicted) {
   }
 }
 
+// Ctrl-C during the prediction (the cube at 20 mm and 4096 paths, one thread: minutes of
+// work): exit 130 with a "cancelled" line, as print's, and no report folder.
+TEST_F(PredictCommand, CtrlCExitsWith130AndLeavesNothing) {
+  const fs::path out = dir.path / "cancelled";
+  std::string log;
+  const int rc = testing::run_unscatter("predict '" + model.string() +
+                                            "' --up z --size-mm 20 --spp 4096 --threads 1 --out '" +
+                                            out.string() + "'",
+                                        &log, "timeout --preserve-status -s INT 4");
+  EXPECT_EQ(rc, 130) << log;
+  EXPECT_NE(log.find("unscatter: cancelled"), std::string::npos) << log;
+  EXPECT_FALSE(fs::exists(out));
+  EXPECT_FALSE(fs::exists(fs::path(out.string() + ".partial")));
+}
+
 }  // namespace
 }  // namespace unscatter
