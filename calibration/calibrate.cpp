@@ -15,6 +15,7 @@
 
 #include "calibration/calibration_chart.h"
 #include "calibration/reflectance_mc.h"
+#include "calibration/volume_study.h"
 #include "core/color/color.h"
 #include "core/common/error.h"
 #include "core/gamut/printer_gamut.h"
@@ -182,7 +183,37 @@ std::string compact_number_arrays(const std::string& text) {
   return out;
 }
 
+// What a material fit was started on, to refuse resuming another: the base's materials, the
+// measured patches and the fit's settings.
+nlohmann::json material_fit_settings_json(const PrinterProfile& profile,
+                                          const std::vector<ChartMeasurement>& measured,
+                                          const MaterialFitOptions& o) {
+  nlohmann::json materials = nlohmann::json::array();
+  for (const Material& m : profile.materials)
+    materials.push_back({m.name,
+                         {m.sigma_t.x, m.sigma_t.y, m.sigma_t.z},
+                         {m.albedo.x, m.albedo.y, m.albedo.z},
+                         {m.g.x, m.g.y, m.g.z}});
+  nlohmann::json patches = nlohmann::json::array();
+  for (const ChartMeasurement& p : measured)
+    patches.push_back({p.patch.id, p.patch.name, {p.linear_rgb.x, p.linear_rgb.y, p.linear_rgb.z}});
+  return {{"base", profile.id},
+          {"materials", materials},
+          {"patches", patches},
+          {"block",
+           {o.block.width_mm, o.block.thickness_mm, o.block.sensor_mm, o.block.spp, o.block.seed}},
+          {"sweeps", o.sweeps},
+          {"log_step", o.log_step},
+          {"max_log_change", o.max_log_change},
+          {"measurement_de00", o.measurement_de00},
+          {"prior_log_sd", o.prior_log_sd}};
+}
+
 }  // namespace
+
+fs::path material_fit_checkpoint_dir(const fs::path& profile_path) {
+  return profile_path.parent_path() / (profile_path.stem().string() + ".fit.partial");
+}
 
 void write_profile_document(const fs::path& path, const nlohmann::ordered_json& doc) {
   const std::string text = compact_number_arrays(doc.dump(2)) + "\n";
@@ -369,6 +400,9 @@ CalibrationResult calibrate(const CalibrateOptions& options, Interrupter& interr
                                                : read_patch_colors(options.patches, profile);
 
   CalibrationResult result;
+  fs::path checkpoint_dir;  // the material fit's, when there is one
+  if (options.resume && options.measured.empty())
+    throw InputError("--resume: only a material fit (--measured) keeps a checkpoint");
   if (!options.measured.empty()) {
     // The chart as it was printed: its patch list, or the one the base makes.
     const std::string chart_source =
@@ -388,9 +422,45 @@ CalibrationResult calibrate(const CalibrateOptions& options, Interrupter& interr
     fit_options.block.width_mm = chart_block.width_mm;
     fit_options.block.sensor_mm = chart_block.sensor_mm;
     fit_options.block.seed = options.seed;
+    // After every material step the fit's state goes to <stem>.fit.partial/ beside the
+    // profile (minutes of work at the chart's size), so a killed fit continues with --resume;
+    // the folder also holds what the fit was started on, and goes once the profile is written.
+    checkpoint_dir = material_fit_checkpoint_dir(out_path);
+    const nlohmann::json started_on = material_fit_settings_json(profile, measured, fit_options);
+    if (options.resume) {
+      if (!check_resume_settings(checkpoint_dir, started_on, "calibrate --resume"))
+        throw InputError("--resume: no unfinished material fit at " + checkpoint_dir.string());
+      const fs::path state_file = checkpoint_dir / "state.json";
+      if (fs::exists(state_file)) {
+        nlohmann::json state;
+        try {
+          std::ifstream in(state_file);
+          state = nlohmann::json::parse(in);
+        } catch (const std::exception& e) {
+          throw InputError(state_file.string() + ": " + e.what());
+        }
+        fit_options.resume = material_fit_state_from_json(state, state_file.string());
+      }
+    } else {
+      try {
+        fs::remove_all(checkpoint_dir);
+        fs::create_directories(checkpoint_dir);
+      } catch (const fs::filesystem_error& e) {
+        throw OutputError(checkpoint_dir.string() + ": " + e.code().message());
+      }
+      write_file_atomically(checkpoint_dir / "settings.json", started_on.dump(2) + "\n");
+    }
+    fit_options.on_step = [&](const MaterialFitState& state) {
+      write_file_atomically(checkpoint_dir / "state.json",
+                            material_fit_state_json(state).dump() + "\n");
+    };
     if (log)
       *log << "material fit: " << measured.size() << " measured patches of " << chart_source << ", "
            << fit_options.block.spp << " paths per sample, " << fit_options.sweeps << " sweeps\n";
+    if (log && fit_options.resume)
+      *log << "material fit: resumed after "
+           << fit_options.resume->sweeps_done * kFittedMaterials + fit_options.resume->steps_done
+           << " of " << fit_options.sweeps * kFittedMaterials << " material steps\n";
     result.material_fit = fit_materials(profile, measured, fit_options, interrupter, log);
     profile.materials = result.material_fit.materials;
     if (log) {
@@ -643,6 +713,10 @@ CalibrationResult calibrate(const CalibrateOptions& options, Interrupter& interr
 
   // The written profile must load for printing, table and all; a failure here names the key.
   load_profile(result.profile_path, dirs, ProfileUse::Print);
+  if (!checkpoint_dir.empty()) {
+    std::error_code ignored;  // a checkpoint left behind is harmless: the next fit replaces it
+    fs::remove_all(checkpoint_dir, ignored);
+  }
   if (log)
     *log << "wrote " << result.profile_path.string() << " and " << result.table_path.string()
          << "\n";

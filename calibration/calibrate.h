@@ -75,6 +75,9 @@ struct CalibrateOptions {
   std::filesystem::path chart;
   /// The material fit: patch block, paths (--fit-spp), sweeps (--fit-sweeps).
   MaterialFitOptions material_fit;
+  /// Continue the material fit from its checkpoint (material_fit_checkpoint_dir), refused when
+  /// there is none or it was started on other materials, measurements or settings.
+  bool resume = false;
   std::uint64_t seed = 0;  ///< recorded; Eq. 4 calibration is deterministic and draws nothing
   /// Id of the new profile ([a-z0-9._-]); empty: the stem of `out`, or "<base id>-calibrated"
   /// when `out` is empty.
@@ -146,6 +149,11 @@ int calibrate_command(const CalibrateOptions& options, std::ostream& log,
 
 /// Writes a profile document the way calibrate writes profiles (two-space JSON, number arrays
 /// on one line), through a temporary and a rename; throws OutputError.
+/// Where the material fit of a calibration writing `profile_path` keeps its checkpoint:
+/// "<stem>.fit.partial/" beside it (settings.json, state.json), removed once the profile is
+/// written.
+std::filesystem::path material_fit_checkpoint_dir(const std::filesystem::path& profile_path);
+
 void write_profile_document(const std::filesystem::path& path, const nlohmann::ordered_json& doc);
 
 }  // namespace unscatter

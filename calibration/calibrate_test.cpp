@@ -290,6 +290,81 @@ TEST(Calibrate, MeasuredChartFitsTheMaterialsIntoAChildProfile) {
   EXPECT_NE(tsv.find("cyan 0.5 mm on white"), std::string::npos);
 }
 
+// Cancels when a stage whose name starts with `stage` begins: a fit stopped at a known place.
+class CancelAtStage : public Interrupter {
+ public:
+  explicit CancelAtStage(std::string stage) : stage_(std::move(stage)) {}
+  void start(const char* stage) override {
+    if (std::string(stage).rfind(stage_, 0) == 0) cancel_ = true;
+  }
+  bool wasInterrupted(int) override { return cancel_; }
+
+ private:
+  std::string stage_;
+  bool cancel_ = false;
+};
+
+// A material fit stopped in its second sweep keeps its checkpoint beside the profile, and
+// `--resume` ends with the same profile, byte for byte, as the fit never stopped; a resume
+// without a checkpoint, of other settings, or without --measured is refused.
+TEST(Calibrate, StoppedMaterialFitResumesToTheSameProfile) {
+  testing::TempDir tmp;
+  const PrinterProfile j750 = testing::shipped_profile("j750");
+  const MeasuredChart m = measured_small_chart(tmp.path, j750);
+  auto options_for = [&](const fs::path& out) {
+    CalibrateOptions options;
+    options.base = "j750";
+    options.profile_dirs = {shipped_dir()};
+    options.out = out;
+    options.table_size = 5;
+    options.mixture_levels = 4;
+    options.measured = m.measured_csv;
+    options.chart = m.chart_csv;
+    options.material_fit.block.spp = 4;
+    options.material_fit.sweeps = 2;
+    options.command = "unscatter calibrate (the same for every run)";  // not the --out path
+    return options;
+  };
+  const fs::path whole = tmp.path / "whole" / "fitted.json";
+  calibrate(options_for(whole));
+  EXPECT_FALSE(fs::exists(material_fit_checkpoint_dir(whole))) << "a finished fit's checkpoint";
+
+  const fs::path stopped = tmp.path / "stopped" / "fitted.json";
+  const fs::path checkpoint = material_fit_checkpoint_dir(stopped);
+  CancelAtStage second_sweep("fit materials, sweep 2/2");
+  EXPECT_THROW(calibrate(options_for(stopped), second_sweep), CancelledError);
+  EXPECT_FALSE(fs::exists(stopped));
+  ASSERT_TRUE(fs::exists(checkpoint / "state.json"));
+  const nlohmann::json state = nlohmann::json::parse(read_file(checkpoint / "state.json"));
+  EXPECT_EQ(state["sweeps_done"], 0);
+  EXPECT_EQ(state["steps_done"], 5);
+
+  CalibrateOptions other = options_for(stopped);
+  other.resume = true;
+  other.material_fit.block.spp = 8;
+  expect_error<Error>([&] { calibrate(other); }, {"started with other settings"});
+  other = options_for(tmp.path / "elsewhere" / "fitted.json");
+  other.resume = true;
+  expect_error<InputError>([&] { calibrate(other); }, {"no unfinished material fit"});
+  other = options_for(stopped);
+  other.resume = true;
+  other.measured.clear();
+  expect_error<InputError>([&] { calibrate(other); }, {"--resume", "--measured"});
+  ASSERT_TRUE(fs::exists(checkpoint / "state.json")) << "a refused resume removed the checkpoint";
+
+  CalibrateOptions resume = options_for(stopped);
+  resume.resume = true;
+  std::ostringstream log;
+  calibrate(resume, null_interrupter(), &log);
+  EXPECT_NE(log.str().find("resumed after 5 of 10 material steps"), std::string::npos) << log.str();
+  EXPECT_FALSE(fs::exists(checkpoint));
+  EXPECT_EQ(read_file(stopped), read_file(whole));
+  for (const char* data : {"cmykw_table.tsv", "gamut.tsv", "material_fit.tsv"})
+    EXPECT_EQ(read_file(tmp.path / "stopped" / "fitted.data" / data),
+              read_file(tmp.path / "whole" / "fitted.data" / data))
+        << data;
+}
+
 // A measurement of another chart is refused before anything is fitted or written, naming the
 // file, the patch and the chart; so is one that leaves patches out.
 TEST(Calibrate, MeasurementsOfAnotherChartAreRefused) {

@@ -14,6 +14,7 @@
 #include <glm/common.hpp>
 #include <glm/exponential.hpp>
 #include <glm/mat3x3.hpp>
+#include <nlohmann/json.hpp>
 
 #include "core/color/color.h"
 #include "core/common/error.h"
@@ -28,6 +29,7 @@ namespace {
 // layer patch sees one of them.
 constexpr MaterialRole kFitted[] = {MaterialRole::White, MaterialRole::Black, MaterialRole::Cyan,
                                     MaterialRole::Magenta, MaterialRole::Yellow};
+static_assert(std::size(kFitted) == size_t(kFittedMaterials));
 
 std::string folded(const std::string& name) {
   std::string out;
@@ -161,6 +163,50 @@ void set_coefficients(Material& m, const LogCoefficients& c) {
 
 }  // namespace
 
+nlohmann::json material_fit_state_json(const MaterialFitState& state) {
+  auto vec = [](const glm::dvec3& v) { return nlohmann::json::array({v.x, v.y, v.z}); };
+  nlohmann::json materials = nlohmann::json::array();
+  for (int i = 0; i < kMixingMaterials; ++i)
+    materials.push_back({{"log_sigma_a", vec(state.log_sigma_a[size_t(i)])},
+                         {"log_sigma_s", vec(state.log_sigma_s[size_t(i)])},
+                         {"sd_sigma_t", vec(state.uncertainty[size_t(i)].sigma_t)},
+                         {"sd_albedo", vec(state.uncertainty[size_t(i)].albedo)}});
+  nlohmann::json current = nlohmann::json::array();
+  for (const glm::dvec3& c : state.current) current.push_back(vec(c));
+  return {{"sweeps_done", state.sweeps_done},
+          {"steps_done", state.steps_done},
+          {"materials", materials},
+          {"current", current},
+          {"mean_de00", state.mean_de00}};
+}
+
+MaterialFitState material_fit_state_from_json(const nlohmann::json& j, const std::string& source) {
+  auto vec = [](const nlohmann::json& a) {
+    if (!a.is_array() || a.size() != 3) throw nlohmann::json::other_error::create(501, "", &a);
+    return glm::dvec3(a[0].get<double>(), a[1].get<double>(), a[2].get<double>());
+  };
+  try {
+    MaterialFitState state;
+    state.sweeps_done = j.at("sweeps_done").get<int>();
+    state.steps_done = j.at("steps_done").get<int>();
+    const nlohmann::json& materials = j.at("materials");
+    if (!materials.is_array() || materials.size() != size_t(kMixingMaterials))
+      throw InputError(source + ": materials: expected " + std::to_string(kMixingMaterials));
+    for (size_t i = 0; i < size_t(kMixingMaterials); ++i) {
+      const nlohmann::json& m = materials[i];
+      state.log_sigma_a[i] = vec(m.at("log_sigma_a"));
+      state.log_sigma_s[i] = vec(m.at("log_sigma_s"));
+      state.uncertainty[i].sigma_t = vec(m.at("sd_sigma_t"));
+      state.uncertainty[i].albedo = vec(m.at("sd_albedo"));
+    }
+    for (const nlohmann::json& c : j.at("current")) state.current.push_back(vec(c));
+    state.mean_de00 = j.at("mean_de00").get<std::vector<double>>();
+    return state;
+  } catch (const nlohmann::json::exception& e) {
+    throw InputError(source + ": not a material fit's state (" + e.what() + ")");
+  }
+}
+
 std::vector<ChartMeasurement> match_chart_measurements(const std::vector<CalibrationPatch>& chart,
                                                        const std::vector<MeasuredPatch>& measured,
                                                        const std::string& file,
@@ -276,14 +322,52 @@ MaterialFit fit_materials(const PrinterProfile& profile,
   const double prior = 1.0 / (options.prior_log_sd * options.prior_log_sd);
   const std::array<LogCoefficients, kMixingMaterials> theta0 = theta;
   std::vector<glm::dvec3> current(measured.size(), glm::dvec3(0.0));
-  for (int sweep = 0; sweep < options.sweeps; ++sweep) {
+  const int steps_per_sweep = kFittedMaterials;
+  int first_sweep = 0, first_step = 0;
+  if (options.resume) {
+    const MaterialFitState& r = *options.resume;
+    if (r.current.size() != measured.size() || r.sweeps_done < 0 ||
+        r.sweeps_done >= options.sweeps || r.steps_done < 0 || r.steps_done > steps_per_sweep ||
+        r.mean_de00.size() != size_t(r.sweeps_done))
+      throw InputError("material fit: the state to resume is not one of this fit's (" +
+                       std::to_string(r.current.size()) + " patches, sweep " +
+                       std::to_string(r.sweeps_done) + ", step " + std::to_string(r.steps_done) +
+                       ")");
+    first_sweep = r.sweeps_done;
+    first_step = r.steps_done;
+    current = r.current;
+    fit.uncertainty = r.uncertainty;
+    fit.mean_de00 = r.mean_de00;
+    // Only materials stepped before: the others still hold the base's own values, which a trip
+    // through the logarithm would change in the last bit.
+    for (int i = 0; i < steps_per_sweep; ++i)
+      if (first_sweep > 0 || i < first_step) {
+        const MaterialRole role = kFitted[i];
+        theta[size_t(role)] = {r.log_sigma_a[size_t(role)], r.log_sigma_s[size_t(role)]};
+        apply(role, theta[size_t(role)]);
+      }
+  }
+  auto state_after = [&](int sweeps_done, int steps_done) {
+    MaterialFitState state;
+    state.sweeps_done = sweeps_done;
+    state.steps_done = steps_done;
+    for (MaterialRole role : kFitted) {
+      state.log_sigma_a[size_t(role)] = theta[size_t(role)].sigma_a;
+      state.log_sigma_s[size_t(role)] = theta[size_t(role)].sigma_s;
+    }
+    state.current = current;
+    state.uncertainty = fit.uncertainty;
+    state.mean_de00 = fit.mean_de00;
+    return state;
+  };
+  for (int sweep = first_sweep; sweep < options.sweeps; ++sweep) {
     char stage[48];
     std::snprintf(stage, sizeof stage, "fit materials, sweep %d/%d", sweep + 1, options.sweeps);
     interrupter.start(stage);
-    int step = 0;
-    for (MaterialRole role : kFitted) {
-      quiet.set_percent(100 * step++ / int(std::size(kFitted)));
-      if (interrupter.wasInterrupted(100 * (step - 1) / int(std::size(kFitted))))
+    for (int step = sweep == first_sweep ? first_step : 0; step < steps_per_sweep; ++step) {
+      const MaterialRole role = kFitted[step];
+      quiet.set_percent(100 * step / steps_per_sweep);
+      if (interrupter.wasInterrupted(100 * step / steps_per_sweep))
         throw CancelledError("material fit cancelled");
       std::vector<size_t> patches;
       for (size_t p : fitted_patches)
@@ -389,6 +473,7 @@ MaterialFit fit_materials(const PrinterProfile& profile,
       }
       theta[size_t(role)] = accepted;
       apply(role, accepted);
+      if (options.on_step) options.on_step(state_after(sweep, step + 1));
     }
     interrupter.end();
     if (log) {

@@ -23,11 +23,14 @@
 // halftoned mixtures are what the tonal model (halftone_calibration.h) is fitted to afterwards.
 #include <array>
 #include <cstdint>
+#include <functional>
 #include <iosfwd>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include <glm/vec3.hpp>
+#include <nlohmann/json_fwd.hpp>
 
 #include "calibration/calibration_chart.h"
 #include "calibration/patch_prediction.h"
@@ -55,6 +58,34 @@ std::vector<ChartMeasurement> match_chart_measurements(const std::vector<Calibra
 PatchPredictionOptions chart_patch_block(const CalibrationChartOptions& chart,
                                          std::uint64_t spp = 64, std::uint64_t seed = 0);
 
+/// How well the chart determines a material (relative standard deviation, 1 sd, per channel,
+/// from the data alone at the fit's last step; 99 where the chart does not see it at all): of
+/// sigma_t, and of the smaller of albedo and 1 - albedo.
+struct MaterialUncertainty {
+  glm::dvec3 sigma_t{99.0}, albedo{99.0};
+};
+
+/// Materials a fit steps through in each sweep: white, black, cyan, magenta, yellow.
+inline constexpr int kFittedMaterials = 5;
+
+/// Where a fit stands between two material steps. A fit resumed from it, with the same
+/// measurement and options, ends exactly as one never stopped: every walk draws the random
+/// numbers of its patch and seed, whatever walked before.
+struct MaterialFitState {
+  int sweeps_done = 0;  ///< finished sweeps
+  int steps_done = 0;   ///< materials of the sweep under way that are done (0..5)
+  /// ln sigma_a and ln sigma_s per channel of each material (Cmykw order; the fitted ones).
+  std::array<glm::dvec3, kMixingMaterials> log_sigma_a{}, log_sigma_s{};
+  std::vector<glm::dvec3> current;  ///< each measured patch's colour as last walked
+  std::array<MaterialUncertainty, kMixingMaterials> uncertainty{};
+  std::vector<double> mean_de00;  ///< after each finished sweep
+};
+
+/// The state as JSON and back (numbers round-trip exactly); from_json throws InputError
+/// naming `source` when a field is missing or of the wrong kind.
+nlohmann::json material_fit_state_json(const MaterialFitState& state);
+MaterialFitState material_fit_state_from_json(const nlohmann::json& j, const std::string& source);
+
 /// How the fit runs.
 struct MaterialFitOptions {
   PatchPredictionOptions block = chart_patch_block(CalibrationChartOptions{});
@@ -66,13 +97,10 @@ struct MaterialFitOptions {
   /// Prior on each ln sigma: the base's value, give or take this (0.3: 35 %, wider than a
   /// resin batch or another printer of the class differs).
   double prior_log_sd = 0.3;
-};
-
-/// How well the chart determines a material (relative standard deviation, 1 sd, per channel,
-/// from the data alone at the fit's last step; 99 where the chart does not see it at all): of
-/// sigma_t, and of the smaller of albedo and 1 - albedo.
-struct MaterialUncertainty {
-  glm::dvec3 sigma_t{99.0}, albedo{99.0};
+  /// Hears where the fit stands after every material step (to checkpoint it).
+  std::function<void(const MaterialFitState&)> on_step;
+  /// Continues from a state on_step gave for the same measurement and options.
+  std::optional<MaterialFitState> resume;
 };
 
 /// One patch's fit result.

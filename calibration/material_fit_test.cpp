@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <nlohmann/json.hpp>
+
 #include <cstdio>
 #include <sstream>
 #include <string>
@@ -118,6 +120,66 @@ TEST(MaterialFit, WalkWithOtherMaterialsKeepsTheVoxels) {
     EXPECT_EQ(a.linear_rgb[ch], c.linear_rgb[ch]);
     EXPECT_NE(a.linear_rgb[ch], b.linear_rgb[ch]);
   }
+}
+
+// A fit stopped after any material step and resumed from its state (through the JSON of the
+// checkpoint) ends with the same materials, to the bit, as the fit never stopped: one patch per
+// material and a layer of cyan, 6 x 2 mm blocks, 4 paths, 2 sweeps.
+TEST(MaterialFit, ResumedFitEndsAsTheFitNeverStopped) {
+  const PrinterProfile profile = testing::shipped_profile("j750");
+  std::vector<CalibrationPatch> chart;
+  for (const CalibrationPatch& p : make_calibration_chart(profile).patches)
+    if ((!p.layer && (p.name == "white" || p.name.find("100%") != std::string::npos)) ||
+        (p.layer && p.layer_material == MaterialRole::Cyan && p.layer_mm == 0.25))
+      chart.push_back(p);
+  ASSERT_EQ(chart.size(), 7u);
+  CalibrationChartOptions small;
+  small.patch_mm = 6.0;
+  small.height_mm = 2.0;
+  const PrinterProfile printer = synthetic_printer(profile, 0.05, 0.20, 3);
+  const std::vector<glm::dvec3> truth =
+      predict_chart_patches(profile, chart, chart_patch_block(small, 8, 101), &printer);
+  const auto measured = match_chart_measurements(chart, measure_with_noise(chart, truth, 0.3, 5),
+                                                 "synthetic", "small chart");
+  MaterialFitOptions options;
+  options.block = chart_patch_block(small, 4, 7);
+  options.sweeps = 2;
+  std::vector<std::string> states;
+  options.on_step = [&](const MaterialFitState& s) {
+    states.push_back(material_fit_state_json(s).dump());
+  };
+  const MaterialFit whole = fit_materials(profile, measured, options);
+  ASSERT_EQ(states.size(), 10u);  // 5 materials x 2 sweeps
+  options.on_step = nullptr;
+  for (size_t stop : {size_t(1), size_t(4), size_t(5), size_t(9)}) {
+    options.resume = material_fit_state_from_json(nlohmann::json::parse(states[stop]), "test");
+    EXPECT_EQ(options.resume->sweeps_done, int(stop / 5));
+    EXPECT_EQ(options.resume->steps_done, int(stop % 5) + 1);
+    const MaterialFit resumed = fit_materials(profile, measured, options);
+    ASSERT_EQ(resumed.materials.size(), whole.materials.size());
+    for (size_t m = 0; m < whole.materials.size(); ++m)
+      for (int c = 0; c < 3; ++c) {
+        EXPECT_EQ(resumed.materials[m].sigma_t[c], whole.materials[m].sigma_t[c])
+            << "stopped after step " << stop + 1 << ", " << whole.materials[m].name;
+        EXPECT_EQ(resumed.materials[m].albedo[c], whole.materials[m].albedo[c])
+            << "stopped after step " << stop + 1 << ", " << whole.materials[m].name;
+      }
+    EXPECT_EQ(resumed.mean_de00, whole.mean_de00) << "stopped after step " << stop + 1;
+    for (size_t p = 0; p < whole.patches.size(); ++p)
+      EXPECT_EQ(resumed.patches[p].after, whole.patches[p].after) << "patch " << p;
+  }
+  // A state of another fit is refused, naming what does not fit.
+  MaterialFitState wrong = *options.resume;
+  wrong.current.pop_back();
+  options.resume = wrong;
+  try {
+    fit_materials(profile, measured, options);
+    ADD_FAILURE() << "a state of 6 patches was resumed on 7";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("not one of this fit's"), std::string::npos) << e.what();
+  }
+  EXPECT_THROW(material_fit_state_from_json(nlohmann::json::parse(R"({"sweeps_done": 1})"), "x"),
+               InputError);
 }
 
 TEST(MaterialFit, SyntheticPrinterChangesEveryFittedParameterWithinItsRange) {
