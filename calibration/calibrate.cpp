@@ -15,7 +15,6 @@
 
 #include "calibration/calibration_chart.h"
 #include "calibration/reflectance_mc.h"
-#include "calibration/volume_study.h"
 #include "core/color/color.h"
 #include "core/common/error.h"
 #include "core/gamut/printer_gamut.h"
@@ -183,30 +182,88 @@ std::string compact_number_arrays(const std::string& text) {
   return out;
 }
 
-// What a material fit was started on, to refuse resuming another: the base's materials, the
-// measured patches and the fit's settings.
+// What a material fit was started on, to refuse resuming another: everything its walks
+// depend on (the base's optics and printer grid, each patch's voxels and measurement, the
+// blocks, the fit's settings). Names pass through JSON's UTF-8 with bad bytes replaced, so the
+// object compares equal to what settings.json reads back.
 nlohmann::json material_fit_settings_json(const PrinterProfile& profile,
                                           const std::vector<ChartMeasurement>& measured,
                                           const MaterialFitOptions& o) {
+  auto vec = [](const glm::dvec3& v) { return nlohmann::json::array({v.x, v.y, v.z}); };
   nlohmann::json materials = nlohmann::json::array();
   for (const Material& m : profile.materials)
-    materials.push_back({m.name,
-                         {m.sigma_t.x, m.sigma_t.y, m.sigma_t.z},
-                         {m.albedo.x, m.albedo.y, m.albedo.z},
-                         {m.g.x, m.g.y, m.g.z}});
+    materials.push_back({{"name", m.name},
+                         {"role", role_name(m.role)},
+                         {"sigma_t", vec(m.sigma_t)},
+                         {"albedo", vec(m.albedo)},
+                         {"g", vec(m.g)}});
   nlohmann::json patches = nlohmann::json::array();
-  for (const ChartMeasurement& p : measured)
-    patches.push_back({p.patch.id, p.patch.name, {p.linear_rgb.x, p.linear_rgb.y, p.linear_rgb.z}});
-  return {{"base", profile.id},
-          {"materials", materials},
-          {"patches", patches},
-          {"block",
-           {o.block.width_mm, o.block.thickness_mm, o.block.sensor_mm, o.block.spp, o.block.seed}},
-          {"sweeps", o.sweeps},
-          {"log_step", o.log_step},
-          {"max_log_change", o.max_log_change},
-          {"measurement_de00", o.measurement_de00},
-          {"prior_log_sd", o.prior_log_sd}};
+  for (const ChartMeasurement& m : measured) {
+    const CalibrationPatch& p = m.patch;
+    patches.push_back({{"id", p.id},
+                       {"name", p.name},
+                       {"layer", p.layer},
+                       {"mixture", p.mixture},
+                       {"layer_material", role_name(p.layer_material)},
+                       {"layer_mm", p.layer_mm},
+                       {"base", role_name(p.base)},
+                       {"measured", vec(m.linear_rgb)}});
+  }
+  const nlohmann::json settings = {{"base",
+                                    {{"id", profile.id},
+                                     {"dpi_x", profile.dpi_x},
+                                     {"dpi_y", profile.dpi_y},
+                                     {"layer_mm", profile.layer_mm},
+                                     {"clear_coat_mm", profile.clear_coat_mm},
+                                     {"index_of_refraction", profile.index_of_refraction},
+                                     {"materials", materials}}},
+                                   {"patches", patches},
+                                   {"blocks",
+                                    {{"width_mm", o.block.width_mm},
+                                     {"thickness_mm", o.block.thickness_mm},
+                                     {"liner_mm", o.block.liner_mm},
+                                     {"sensor_mm", o.block.sensor_mm},
+                                     {"spp", o.block.spp},
+                                     {"seed", o.block.seed}}},
+                                   {"fit",
+                                    {{"sweeps", o.sweeps},
+                                     {"log_step", o.log_step},
+                                     {"max_log_change", o.max_log_change},
+                                     {"measurement_de00", o.measurement_de00},
+                                     {"prior_log_sd", o.prior_log_sd}}}};
+  return nlohmann::json::parse(
+      settings.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace));
+}
+
+// For --resume: whether `dir` holds a fit started on `settings`. Throws InputError naming what
+// differs (so that the user knows which option to give back) or why settings.json does not
+// read.
+void check_material_fit_checkpoint(const fs::path& dir, const nlohmann::json& settings) {
+  const fs::path file = dir / "settings.json";
+  if (!fs::exists(file))
+    throw InputError("--resume: no unfinished material fit at " + dir.string() +
+                     " (run without --resume)");
+  nlohmann::json before;
+  try {
+    std::ifstream in(file);
+    before = nlohmann::json::parse(in);
+  } catch (const std::exception& e) {
+    throw InputError(file.string() + ": " + e.what() + " (run without --resume to start over)");
+  }
+  const std::pair<const char*, const char*> parts[] = {
+      {"base", "another base profile (its materials, resolution or coat)"},
+      {"patches", "another measurement or chart"},
+      {"blocks", "other patch blocks (--fit-spp, --seed or the chart's patch size)"},
+      {"fit", "other fit settings (--fit-sweeps)"}};
+  std::string differs;
+  for (const auto& [key, what] : parts)
+    if (!before.contains(key) || before[key] != settings[key])
+      differs += std::string(differs.empty() ? "" : "; ") + what;
+  if (!differs.empty())
+    throw InputError("--resume: the material fit in " + dir.string() + " was started on " +
+                     differs +
+                     ": run the command it was started with, or run without --resume "
+                     "to start over");
 }
 
 }  // namespace
@@ -316,6 +373,8 @@ std::map<MaterialRole, std::array<int, 3>> read_patch_colors(const fs::path& csv
 
 CalibrationResult calibrate(const CalibrateOptions& options, Interrupter& interrupter,
                             std::ostream* log) {
+  if (options.resume && options.measured.empty())
+    throw InputError("--resume: only a material fit (--measured) keeps a checkpoint");
   // Checked before any work: the id becomes a file name, and the reload at the end would reject
   // it only after the files were written.
   if (!options.id.empty() && !valid_id(options.id))
@@ -401,8 +460,6 @@ CalibrationResult calibrate(const CalibrateOptions& options, Interrupter& interr
 
   CalibrationResult result;
   fs::path checkpoint_dir;  // the material fit's, when there is one
-  if (options.resume && options.measured.empty())
-    throw InputError("--resume: only a material fit (--measured) keeps a checkpoint");
   if (!options.measured.empty()) {
     // The chart as it was printed: its patch list, or the one the base makes.
     const std::string chart_source =
@@ -428,20 +485,23 @@ CalibrationResult calibrate(const CalibrateOptions& options, Interrupter& interr
     checkpoint_dir = material_fit_checkpoint_dir(out_path);
     const nlohmann::json started_on = material_fit_settings_json(profile, measured, fit_options);
     if (options.resume) {
-      if (!check_resume_settings(checkpoint_dir, started_on, "calibrate --resume"))
-        throw InputError("--resume: no unfinished material fit at " + checkpoint_dir.string());
+      check_material_fit_checkpoint(checkpoint_dir, started_on);
       const fs::path state_file = checkpoint_dir / "state.json";
+      // No state yet: killed before its first material step; the fit starts over.
       if (fs::exists(state_file)) {
-        nlohmann::json state;
         try {
           std::ifstream in(state_file);
-          state = nlohmann::json::parse(in);
+          fit_options.resume =
+              material_fit_state_from_json(nlohmann::json::parse(in), state_file.string());
         } catch (const std::exception& e) {
-          throw InputError(state_file.string() + ": " + e.what());
+          throw InputError(state_file.string() + ": " + e.what() +
+                           " (run without --resume to start over)");
         }
-        fit_options.resume = material_fit_state_from_json(state, state_file.string());
       }
     } else {
+      if (fs::exists(checkpoint_dir) && log)
+        *log << "removing the unfinished material fit " << checkpoint_dir.string()
+             << " (use --resume to continue it)\n";
       try {
         fs::remove_all(checkpoint_dir);
         fs::create_directories(checkpoint_dir);
@@ -461,7 +521,12 @@ CalibrationResult calibrate(const CalibrateOptions& options, Interrupter& interr
       *log << "material fit: resumed after "
            << fit_options.resume->sweeps_done * kFittedMaterials + fit_options.resume->steps_done
            << " of " << fit_options.sweeps * kFittedMaterials << " material steps\n";
-    result.material_fit = fit_materials(profile, measured, fit_options, interrupter, log);
+    try {
+      result.material_fit = fit_materials(profile, measured, fit_options, interrupter, log);
+    } catch (const CancelledError&) {
+      throw CancelledError("cancelled during the material fit; " + checkpoint_dir.string() +
+                           " keeps its state: the same command with --resume continues it");
+    }
     profile.materials = result.material_fit.materials;
     if (log) {
       const MaterialFit& fit = result.material_fit;

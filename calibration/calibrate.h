@@ -10,8 +10,8 @@
 //   unscatter calibrate [--base NAME|PATH] [--out PROFILE.json] [--table-size N]
 //       [--mixture-levels N] [--patches CSV] [--reflectance elek2017-eq4|monte-carlo]
 //       [--curve-spp N] [--tonal-model linear|halftone] [--patch-spp N]
-//       [--measured FILE.csv [--chart PATCHES.csv] [--fit-spp N] [--fit-sweeps N]] [--seed N]
-//       [--id ID] [--name TEXT] [--threads N]
+//       [--measured FILE.csv [--chart PATCHES.csv] [--fit-spp N] [--fit-sweeps N] [--resume]]
+//       [--seed N] [--id ID] [--name TEXT] [--threads N]
 // filling CalibrateOptions and calling calibrate_command().
 #include <array>
 #include <cstdint>
@@ -147,13 +147,13 @@ CalibrationResult calibrate(const CalibrateOptions& options,
 int calibrate_command(const CalibrateOptions& options, std::ostream& log,
                       Interrupter& interrupter = null_interrupter());
 
-/// Writes a profile document the way calibrate writes profiles (two-space JSON, number arrays
-/// on one line), through a temporary and a rename; throws OutputError.
 /// Where the material fit of a calibration writing `profile_path` keeps its checkpoint:
 /// "<stem>.fit.partial/" beside it (settings.json, state.json), removed once the profile is
 /// written.
 std::filesystem::path material_fit_checkpoint_dir(const std::filesystem::path& profile_path);
 
+/// Writes a profile document the way calibrate writes profiles (two-space JSON, number arrays
+/// on one line), through a temporary and a rename; throws OutputError.
 void write_profile_document(const std::filesystem::path& path, const nlohmann::ordered_json& doc);
 
 }  // namespace unscatter

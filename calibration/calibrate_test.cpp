@@ -342,7 +342,8 @@ TEST(Calibrate, StoppedMaterialFitResumesToTheSameProfile) {
   CalibrateOptions other = options_for(stopped);
   other.resume = true;
   other.material_fit.block.spp = 8;
-  expect_error<Error>([&] { calibrate(other); }, {"started with other settings"});
+  expect_error<InputError>([&] { calibrate(other); },
+                           {"was started on other patch blocks (--fit-spp", "without --resume"});
   other = options_for(tmp.path / "elsewhere" / "fitted.json");
   other.resume = true;
   expect_error<InputError>([&] { calibrate(other); }, {"no unfinished material fit"});
@@ -358,11 +359,35 @@ TEST(Calibrate, StoppedMaterialFitResumesToTheSameProfile) {
   calibrate(resume, null_interrupter(), &log);
   EXPECT_NE(log.str().find("resumed after 5 of 10 material steps"), std::string::npos) << log.str();
   EXPECT_FALSE(fs::exists(checkpoint));
-  EXPECT_EQ(read_file(stopped), read_file(whole));
-  for (const char* data : {"cmykw_table.tsv", "gamut.tsv", "material_fit.tsv"})
-    EXPECT_EQ(read_file(tmp.path / "stopped" / "fitted.data" / data),
-              read_file(tmp.path / "whole" / "fitted.data" / data))
-        << data;
+  auto same_as_whole = [&](const fs::path& profile, const std::string& what) {
+    EXPECT_EQ(read_file(profile), read_file(whole)) << what;
+    for (const char* data : {"cmykw_table.tsv", "gamut.tsv", "material_fit.tsv"})
+      EXPECT_EQ(read_file(profile.parent_path() / "fitted.data" / data),
+                read_file(tmp.path / "whole" / "fitted.data" / data))
+          << what << ": " << data;
+  };
+  same_as_whole(stopped, "resumed after 5 of 10 steps");
+
+  // Killed before its first step (settings.json, no state.json): --resume starts the fit over.
+  const fs::path early = tmp.path / "early" / "fitted.json";
+  CancelAtStage first_sweep("fit materials, sweep 1/2");
+  EXPECT_THROW(calibrate(options_for(early), first_sweep), CancelledError);
+  ASSERT_TRUE(fs::exists(material_fit_checkpoint_dir(early) / "settings.json"));
+  ASSERT_FALSE(fs::exists(material_fit_checkpoint_dir(early) / "state.json"));
+  CalibrateOptions again = options_for(early);
+  again.resume = true;
+  calibrate(again);
+  same_as_whole(early, "resumed before its first step");
+
+  // Without --resume an unfinished fit is replaced, and the log says so.
+  const fs::path stale = tmp.path / "stale" / "fitted.json";
+  EXPECT_THROW(calibrate(options_for(stale), second_sweep), CancelledError);
+  std::ostringstream replaced;
+  calibrate(options_for(stale), null_interrupter(), &replaced);
+  EXPECT_NE(replaced.str().find("removing the unfinished material fit"), std::string::npos)
+      << replaced.str();
+  EXPECT_FALSE(fs::exists(material_fit_checkpoint_dir(stale)));
+  same_as_whole(stale, "started over");
 }
 
 // A measurement of another chart is refused before anything is fitted or written, naming the

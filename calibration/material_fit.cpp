@@ -181,8 +181,10 @@ nlohmann::json material_fit_state_json(const MaterialFitState& state) {
 }
 
 MaterialFitState material_fit_state_from_json(const nlohmann::json& j, const std::string& source) {
-  auto vec = [](const nlohmann::json& a) {
-    if (!a.is_array() || a.size() != 3) throw nlohmann::json::other_error::create(501, "", &a);
+  auto vec = [&](const nlohmann::json& a, const std::string& key) {
+    if (!a.is_array() || a.size() != 3 || !a[0].is_number() || !a[1].is_number() ||
+        !a[2].is_number())
+      throw InputError(source + ": " + key + ": expected 3 numbers");
     return glm::dvec3(a[0].get<double>(), a[1].get<double>(), a[2].get<double>());
   };
   try {
@@ -194,12 +196,13 @@ MaterialFitState material_fit_state_from_json(const nlohmann::json& j, const std
       throw InputError(source + ": materials: expected " + std::to_string(kMixingMaterials));
     for (size_t i = 0; i < size_t(kMixingMaterials); ++i) {
       const nlohmann::json& m = materials[i];
-      state.log_sigma_a[i] = vec(m.at("log_sigma_a"));
-      state.log_sigma_s[i] = vec(m.at("log_sigma_s"));
-      state.uncertainty[i].sigma_t = vec(m.at("sd_sigma_t"));
-      state.uncertainty[i].albedo = vec(m.at("sd_albedo"));
+      const std::string at = "materials[" + std::to_string(i) + "].";
+      state.log_sigma_a[i] = vec(m.at("log_sigma_a"), at + "log_sigma_a");
+      state.log_sigma_s[i] = vec(m.at("log_sigma_s"), at + "log_sigma_s");
+      state.uncertainty[i].sigma_t = vec(m.at("sd_sigma_t"), at + "sd_sigma_t");
+      state.uncertainty[i].albedo = vec(m.at("sd_albedo"), at + "sd_albedo");
     }
-    for (const nlohmann::json& c : j.at("current")) state.current.push_back(vec(c));
+    for (const nlohmann::json& c : j.at("current")) state.current.push_back(vec(c, "current"));
     state.mean_de00 = j.at("mean_de00").get<std::vector<double>>();
     return state;
   } catch (const nlohmann::json::exception& e) {
@@ -332,7 +335,7 @@ MaterialFit fit_materials(const PrinterProfile& profile,
       throw InputError("material fit: the state to resume is not one of this fit's (" +
                        std::to_string(r.current.size()) + " patches, sweep " +
                        std::to_string(r.sweeps_done) + ", step " + std::to_string(r.steps_done) +
-                       ")");
+                       "): start the fit over");
     first_sweep = r.sweeps_done;
     first_step = r.steps_done;
     current = r.current;

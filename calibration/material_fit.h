@@ -116,7 +116,7 @@ struct MaterialFitPatch {
 struct MaterialFit {
   std::vector<Material> materials;  ///< the profile's materials, fitted ones replaced
   std::vector<MaterialFitPatch> patches;
-  /// Mean dE00 over the fitted patches at the start and after each sweep.
+  /// Mean dE00 over the fitted patches after each sweep, as walked in it.
   std::vector<double> mean_de00;
   /// Per material, Cmykw order (white, black, cyan, magenta, yellow fitted; clear untouched).
   std::array<MaterialUncertainty, kMixingMaterials> uncertainty{};

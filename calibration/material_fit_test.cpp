@@ -165,6 +165,10 @@ TEST(MaterialFit, ResumedFitEndsAsTheFitNeverStopped) {
             << "stopped after step " << stop + 1 << ", " << whole.materials[m].name;
       }
     EXPECT_EQ(resumed.mean_de00, whole.mean_de00) << "stopped after step " << stop + 1;
+    for (size_t m = 0; m < whole.uncertainty.size(); ++m) {
+      EXPECT_EQ(resumed.uncertainty[m].sigma_t, whole.uncertainty[m].sigma_t) << "material " << m;
+      EXPECT_EQ(resumed.uncertainty[m].albedo, whole.uncertainty[m].albedo) << "material " << m;
+    }
     for (size_t p = 0; p < whole.patches.size(); ++p)
       EXPECT_EQ(resumed.patches[p].after, whole.patches[p].after) << "patch " << p;
   }

@@ -45,14 +45,16 @@ CLI::App* add_calibrate_command(CLI::App& app, CalibrateArgs& args) {
                    "Paths per sample and channel of the halftone patches")
       ->capture_default_str()
       ->check(CLI::Range(std::uint64_t(1), std::uint64_t(1) << 20));
-  calibrate->add_option(
+  CLI::Option* measured = calibrate->add_option(
       "--measured", options.measured,
       "Measured calibration chart (CSV: SAMPLE_ID, SAMPLE_NAME, LAB_L/A/B D50 or RGB_R/G/B); "
       "fits the materials' scattering and absorption to it by inverse Monte Carlo");
-  calibrate->add_flag("--resume", options.resume,
-                      "Continue a killed --measured fit from its last material step (the "
-                      "checkpoint in <out stem>.fit.partial/); refused when the base, the "
-                      "measurement or the fit's settings differ");
+  calibrate
+      ->add_flag("--resume", options.resume,
+                 "Continue a killed --measured fit from its last material step (the "
+                 "checkpoint in <out stem>.fit.partial/); refused when the base, the "
+                 "measurement or the fit's settings differ")
+      ->needs(measured);
   calibrate->add_option("--chart", options.chart,
                         "The measured chart's patches.csv (default: the chart calibration-chart "
                         "makes for --base)");
