@@ -94,10 +94,10 @@ int run_command(int argc, char** argv, const unscatter::ScaleOut& scale_out) {
     if (volume_study->parsed()) return run_volume_study_command(volume_study_args);
     if (pair_gamut->parsed()) return run_pair_gamut_command(pair_gamut_args);
   } catch (const CancelledError& e) {
-    // Its message already says "cancelled while ...".
+    // Most messages say it themselves ("cancelled while predicting", "material fit cancelled").
     const std::string what = e.what();
     std::fprintf(scale_out.error_stream(), "unscatter%s: %s%s\n", rank_label(scale_out).c_str(),
-                 what.rfind("cancelled", 0) == 0 ? "" : "cancelled: ", what.c_str());
+                 what.find("cancel") != std::string::npos ? "" : "cancelled: ", what.c_str());
     return 130;
   } catch (const Error& e) {
     std::fprintf(scale_out.error_stream(), "unscatter%s: error: %s\n",
