@@ -69,9 +69,13 @@ int run_command(int argc, char** argv, const unscatter::ScaleOut& scale_out) {
     // --help and --version arrive as parse "errors" that succeed; anything else is bad usage,
     // reported and counted as every other bad input is (exit status 1).
     if (e.get_exit_code() == 0) return app.exit(e);
+    // CLI11 reports a misspelt command as a missing one.
+    std::string message = e.what();
+    if (app.get_subcommands().empty() && argc > 1 && argv[1][0] != '-')
+      message = std::string("no command '") + argv[1] + "'";
     std::fprintf(scale_out.error_stream(),
                  "unscatter%s: error: %s\nRun with --help for more information.\n",
-                 rank_label(scale_out).c_str(), e.what());
+                 rank_label(scale_out).c_str(), message.c_str());
     return 1;
   }
   try {

@@ -135,6 +135,19 @@ TEST(DriverAbi, HostListsDriversAndFormats) {
   EXPECT_NE(log.find("gcvf"), std::string::npos) << log;
 }
 
+// The host's own usage: --help and --version succeed; a misspelt command or a bad option value
+// is bad input like any other (status 1, one "unscatter: error:" line naming it).
+TEST(DriverAbi, HostUsageErrorsSayWhatIsWrong) {
+  std::string log;
+  EXPECT_EQ(testing::run_unscatter("--help", &log), 0) << log;
+  EXPECT_EQ(testing::run_unscatter("--version", &log), 0) << log;
+  EXPECT_EQ(log.rfind("unscatter ", 0), 0u) << log;
+  EXPECT_EQ(testing::run_unscatter("prnt model.glb", &log), 1) << log;
+  EXPECT_EQ(log.rfind("unscatter: error: no command 'prnt'", 0), 0u) << log;
+  EXPECT_EQ(testing::run_unscatter("print model.glb --out out --ca 200", &log), 1) << log;
+  EXPECT_EQ(log.rfind("unscatter: error: --ca: must be in (0, 100]", 0), 0u) << log;
+}
+
 TEST(DriverAbi, MismatchedDriverIsRefusedWithAMessage) {
   std::string log;
   testing::run_unscatter(std::string("drivers --driver-path '") + UNSCATTER_BAD_DRIVER_DIR + "'",
