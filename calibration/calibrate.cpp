@@ -23,6 +23,7 @@
 #include "formats/comment_lines.h"
 #include "formats/gamut_io.h"
 #include "formats/halftone_coverage_io.h"
+#include "formats/json_text.h"
 #include "formats/measured_patches_io.h"
 #include "formats/profile_json.h"
 #include "formats/text_fields.h"
@@ -231,8 +232,7 @@ nlohmann::json material_fit_settings_json(const PrinterProfile& profile,
                                      {"max_log_change", o.max_log_change},
                                      {"measurement_de00", o.measurement_de00},
                                      {"prior_log_sd", o.prior_log_sd}}}};
-  return nlohmann::json::parse(
-      settings.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace));
+  return nlohmann::json::parse(json_text(settings));
 }
 
 // For --resume: whether `dir` holds a fit started on `settings`. Throws InputError naming what
@@ -273,7 +273,7 @@ fs::path material_fit_checkpoint_dir(const fs::path& profile_path) {
 }
 
 void write_profile_document(const fs::path& path, const nlohmann::ordered_json& doc) {
-  const std::string text = compact_number_arrays(doc.dump(2)) + "\n";
+  const std::string text = compact_number_arrays(json_text(doc, 2)) + "\n";
   write_atomically(path, [&](const fs::path& temporary) {
     std::ofstream out(temporary, std::ios::binary);
     out << text;
@@ -508,11 +508,11 @@ CalibrationResult calibrate(const CalibrateOptions& options, Interrupter& interr
       } catch (const fs::filesystem_error& e) {
         throw OutputError(checkpoint_dir.string() + ": " + e.code().message());
       }
-      write_file_atomically(checkpoint_dir / "settings.json", started_on.dump(2) + "\n");
+      write_file_atomically(checkpoint_dir / "settings.json", json_text(started_on, 2) + "\n");
     }
     fit_options.on_step = [&](const MaterialFitState& state) {
       write_file_atomically(checkpoint_dir / "state.json",
-                            material_fit_state_json(state).dump() + "\n");
+                            json_text(material_fit_state_json(state)) + "\n");
     };
     if (log)
       *log << "material fit: " << measured.size() << " measured patches of " << chart_source << ", "

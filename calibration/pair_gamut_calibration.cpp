@@ -13,6 +13,7 @@
 #include "core/common/parallel_waves.h"
 #include "core/optimize/volume_optimizer.h"
 #include "formats/atomic_output.h"
+#include "formats/json_text.h"
 #include "formats/pair_gamut_io.h"
 #include "formats/profile_bundle.h"
 #include "formats/profile_json.h"
@@ -107,7 +108,7 @@ PairGamut compute_pair_gamut(const PrinterProfile& profile, const PairGamutOptio
     fs::remove_all(folder, ec);
   }
   fs::create_directories(folder);
-  write_file_atomically(folder / "settings.json", settings.dump(2) + "\n");
+  write_file_atomically(folder / "settings.json", json_text(settings, 2) + "\n");
 
   const ReflectanceCurve curve = study_curve(profile);
   PairGamut gamut;

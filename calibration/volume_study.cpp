@@ -14,6 +14,7 @@
 #include "core/common/error.h"
 #include "core/job/evaluation.h"
 #include "formats/atomic_output.h"
+#include "formats/json_text.h"
 #include "formats/png_image.h"
 
 namespace unscatter {
@@ -159,7 +160,7 @@ void write_report_html(const fs::path& path, const json& settings,
        "text-align:right}img{image-rendering:pixelated;margin:2px}figure{display:inline-block;"
        "margin:4px}figcaption{font-size:80%;text-align:center}</style></head><body>\n"
        "<h1>Full-volume optimization study (paper &sect;3)</h1>\n<p>Settings: <code>"
-    << settings.dump() << "</code></p>\n<table><tr><th>case</th><th>RMS optimizer</th>"
+    << json_text(settings) << "</code></p>\n<table><tr><th>case</th><th>RMS optimizer</th>"
     << "<th>RMS heuristic</th><th>RMS planar</th><th>start</th><th>iterations</th>"
     << "<th>s</th><th>s / iteration</th><th>imprint opt.</th><th>imprint heur.</th>"
     << "<th>absorption near face</th></tr>\n";
@@ -211,7 +212,7 @@ bool check_resume_settings(const fs::path& folder, const json& settings, const s
   }
   if (before != settings)
     throw Error(what + ": " + folder.string() + " was started with other settings (" +
-                before.dump() + "); run it again with those, or without --resume");
+                json_text(before) + "); run it again with those, or without --resume");
   return true;
 }
 
@@ -300,7 +301,7 @@ std::vector<VolumeStudyResult> run_volume_study(const PrinterProfile& profile,
   const json settings = settings_json(profile, options);
   if (options.resume) check_resume_settings(partial_path(options.out), settings, "volume study");
   const fs::path folder = start_partial_folder(options.out, options.force, options.resume);
-  write_file_atomically(folder / "settings.json", settings.dump(2) + "\n");
+  write_file_atomically(folder / "settings.json", json_text(settings, 2) + "\n");
 
   const ReflectanceCurve curve = study_curve(profile);
   std::vector<VolumeStudyResult> results;
@@ -386,7 +387,7 @@ std::vector<VolumeStudyResult> run_volume_study(const PrinterProfile& profile,
       write_png(case_dir / "planar_front.png",
                 image_of(face(planar.prediction.appearance, bed.roi, false), bed.roi, scale));
     }
-    write_file_atomically(case_dir / "case.json", result_json(r).dump(2) + "\n");
+    write_file_atomically(case_dir / "case.json", json_text(result_json(r), 2) + "\n");
     log << "  optimizer " << format(r.rms_optimizer) << " (from " << format(r.start_rms)
         << "), heuristic " << format(r.rms_heuristic) << " (best iterate "
         << r.heuristic_best_iteration << ")";
@@ -399,7 +400,7 @@ std::vector<VolumeStudyResult> run_volume_study(const PrinterProfile& profile,
 
   json study = {{"settings", settings}, {"cases", json::array()}};
   for (const VolumeStudyResult& r : results) study["cases"].push_back(result_json(r));
-  write_file_atomically(folder / "study.json", study.dump(2) + "\n");
+  write_file_atomically(folder / "study.json", json_text(study, 2) + "\n");
   write_report_html(folder / "report.html", settings, cases, results);
   commit_partial_folder(folder, options.out);
   return results;

@@ -12,6 +12,7 @@
 #include <system_error>
 
 #include "core/common/error.h"
+#include "formats/json_text.h"
 
 namespace unscatter {
 namespace {
@@ -567,7 +568,8 @@ void write_chart(const ChartModel& model, const fs::path& glb_path) {
                         ec.message() + ")");
   }
   // The json goes last, so a FILE.chart.json always describes the FILE.glb beside it.
-  const std::string text = chart_description(model, glb_path.filename().string()).dump(2) + "\n";
+  const std::string text =
+      json_text(chart_description(model, glb_path.filename().string()), 2) + "\n";
   const fs::path partial = write_partial(json_path, text);
   try {
     write_glb(glb_path, model.mesh);

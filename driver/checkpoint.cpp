@@ -7,6 +7,7 @@
 
 #include "core/common/error.h"
 #include "formats/atomic_output.h"
+#include "formats/json_text.h"
 
 namespace unscatter {
 namespace {
@@ -73,7 +74,7 @@ void write_checkpoint(const fs::path& file, const JobFingerprint& fingerprint,
                            {"voxels", state.values.size()},
                            {"history", nlohmann::json::array()}};
   for (const IterationRecord& r : state.history) header["history"].push_back(record_json(r));
-  const std::string text = header.dump();
+  const std::string text = json_text(header);
   std::string bytes = kMagic;
   bytes += std::to_string(text.size()) + "\n" + text;
   append_values(bytes, state.values);

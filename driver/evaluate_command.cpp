@@ -7,6 +7,7 @@
 #include <nlohmann/json.hpp>
 
 #include "core/common/error.h"
+#include "formats/json_text.h"
 
 namespace unscatter {
 
@@ -39,7 +40,7 @@ int run_evaluate(const EvaluateArgs& args) {
     throw InputError(path.string() + ": not valid JSON (" + std::string(e.what()) + ")");
   }
   if (args.json) {
-    std::printf("%s\n", report.dump(2).c_str());
+    std::printf("%s\n", json_text(report, 2).c_str());
     return 0;
   }
   auto number = [&](const char* key) {

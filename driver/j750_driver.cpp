@@ -20,6 +20,7 @@
 #include "driver/print_job.h"
 #include "driver/process_group_ranks.h"
 #include "driver/tray_job.h"
+#include "formats/json_text.h"
 #include "formats/output_format.h"
 #include "formats/profile_json.h"
 #include "unscatter/driver_abi.h"
@@ -251,7 +252,7 @@ unscatter_status list_profiles_json(char** json, char** error) {
                       {"path", p.path.string()},
                       {"printable", p.printable},
                       {"error", p.error}});
-    if (json) *json = copy_string(list.dump());
+    if (json) *json = copy_string(json_text(list));
   });
 }
 
@@ -282,7 +283,7 @@ unscatter_status load_profile_json(const char* name_or_path, char** json, char**
   return guarded(error, [&] {
     if (!name_or_path) throw Error("load_profile: no name given");
     const PrinterProfile p = load_named_profile(name_or_path);
-    if (json) *json = copy_string(profile_json(p).dump());
+    if (json) *json = copy_string(json_text(profile_json(p)));
   });
 }
 
@@ -376,14 +377,14 @@ unscatter_status job_manifest(const unscatter_job* job, char** json, char** erro
   return guarded(error, [&] {
     if (!job || !job->job) throw Error("job_manifest: no job");
     if (job->job->manifest().is_null()) throw Error("job_manifest: the job has not been exported");
-    if (json) *json = copy_string(job->job->manifest().dump(2));
+    if (json) *json = copy_string(json_text(job->job->manifest(), 2));
   });
 }
 
 unscatter_status job_report(const unscatter_job* job, char** json, char** error) {
   return guarded(error, [&] {
     if (!job || !job->job) throw Error("job_report: no job");
-    if (json) *json = copy_string(job->job->report().dump(2));
+    if (json) *json = copy_string(json_text(job->job->report(), 2));
   });
 }
 
@@ -447,7 +448,7 @@ unscatter_status tray_manifest(const unscatter_tray* tray, char** json, char** e
     if (!tray || !tray->tray) throw Error("tray_manifest: no tray");
     if (tray->tray->manifest().is_null())
       throw Error("tray_manifest: the tray has not been exported");
-    if (json) *json = copy_string(tray->tray->manifest().dump(2));
+    if (json) *json = copy_string(json_text(tray->tray->manifest(), 2));
   });
 }
 

@@ -11,6 +11,7 @@
 #include "core/common/quantile.h"
 #include "core/refine/refine_loop.h"
 #include "formats/atomic_output.h"
+#include "formats/json_text.h"
 
 namespace unscatter {
 
@@ -112,7 +113,7 @@ PredictionSummary write_prediction_report(const fs::path& dir, const SolutionGri
         {"rank_busy_seconds", prediction.rank_busy_seconds}};
     {
       std::ofstream out(partial / "report.json", std::ios::binary);
-      out << job.dump(2) << "\n";
+      out << json_text(job, 2) << "\n";
       out.flush();
       if (!out) throw OutputError((partial / "report.json").string() + ": write failed");
     }

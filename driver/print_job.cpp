@@ -11,6 +11,7 @@
 #include "driver/checkpoint.h"
 #include "driver/job_report.h"
 #include "formats/atomic_output.h"
+#include "formats/json_text.h"
 #include "formats/mesh_io.h"
 #include "formats/output_format.h"
 #include "formats/png_image.h"
@@ -118,7 +119,7 @@ JobFingerprint PrintJob::fingerprint() const {
   add(&profile_.clear_coat_mm, sizeof profile_.clear_coat_mm);
   add(&profile_.layer_mm, sizeof profile_.layer_mm);
   f.profile = fnv1a_hex(profile_bytes);
-  f.settings = settings_json(settings_).dump();
+  f.settings = json_text(settings_json(settings_));
   return f;
 }
 
@@ -340,7 +341,7 @@ void set_printer_grid_json(nlohmann::json& manifest, const PrinterGrid& printer)
 
 void write_manifest_file(const fs::path& folder, const nlohmann::json& manifest) {
   std::ofstream file(folder / "job.json");
-  file << manifest.dump(2) << "\n";
+  file << json_text(manifest, 2) << "\n";
   if (!file) throw OutputError((folder / "job.json").string() + ": cannot write");
 }
 
@@ -376,7 +377,7 @@ void PrintJob::write_reports(const fs::path& folder, Interrupter& interrupter) c
   if (evaluation_) {
     const nlohmann::json quality = quality_json();
     std::ofstream file(folder / "report.json");
-    file << quality.dump(2) << "\n";
+    file << json_text(quality, 2) << "\n";
     if (!file) throw OutputError((folder / "report.json").string() + ": cannot write");
     write_samples_tsv(folder / "report_samples.tsv", *prepared_, *evaluation_,
                       direct_evaluation_ ? *direct_evaluation_ : *evaluation_);

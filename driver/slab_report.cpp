@@ -7,6 +7,7 @@
 
 #include "core/common/error.h"
 #include "core/predict/slab_layer_text.h"
+#include "formats/json_text.h"
 
 namespace unscatter {
 namespace {
@@ -101,7 +102,7 @@ int run_slab_command(const SlabCommandArgs& args, std::ostream& out, Interrupter
   const SlabSpec spec = slab_spec_from_args(args);
   const SlabResult result = predict_slab(spec, slab_options_from_args(args), interrupter);
   if (args.json)
-    out << slab_result_json(result, spec).dump() << "\n";
+    out << json_text(slab_result_json(result, spec)) << "\n";
   else
     out << slab_result_text(result, spec);
   return 0;

@@ -12,6 +12,7 @@
 #include <system_error>
 
 #include "core/common/error.h"
+#include "formats/json_text.h"
 
 namespace unscatter {
 namespace {
@@ -223,7 +224,7 @@ void write_glb(const fs::path& path, const GlbMesh& mesh) {
        {"type", "SCALAR"}},
   });
 
-  std::string text = gltf.dump();
+  std::string text = json_text(gltf);
   while (text.size() % 4 != 0) text += ' ';  // the JSON chunk is padded with spaces
   const uint64_t total = 12 + 8 + uint64_t(text.size()) + 8 + uint64_t(bin.bytes.size());
   if (total > std::numeric_limits<uint32_t>::max())

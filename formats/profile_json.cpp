@@ -18,6 +18,7 @@
 #include "formats/cmykw_table_io.h"
 #include "formats/gamut_io.h"
 #include "formats/halftone_coverage_io.h"
+#include "formats/json_text.h"
 #include "formats/pair_gamut_io.h"
 #include "formats/reflectance_curve_io.h"
 #include "formats/text_fields.h"
@@ -191,7 +192,7 @@ std::string join_path(const std::vector<std::string>& path) {
 
 // A short description of a JSON value for "got ..." messages.
 std::string describe(const json& v) {
-  std::string text = v.dump();
+  std::string text = json_text(v);
   if (text.size() > 40) text = text.substr(0, 37) + "...";
   switch (v.type()) {
     case json::value_t::string: {
@@ -932,12 +933,12 @@ std::string compact_json(const json& v) {
     for (auto it = v.begin(); it != v.end(); ++it) {
       if (!first) out += ", ";
       first = false;
-      if (v.is_object()) out += json(it.key()).dump() + ": ";
+      if (v.is_object()) out += json_text(json(it.key())) + ": ";
       out += compact_json(*it);
     }
     return out + (v.is_array() ? ']' : '}');
   }
-  return v.dump();
+  return json_text(v);
 }
 
 // Collects the leaves of `obj` in schema order, so that `show` reads like the documentation

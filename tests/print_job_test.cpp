@@ -568,5 +568,28 @@ TEST(DirectPrint, SameBytesWithOneAndTwoThreadsAndDemoModelPrints) {
   }
 }
 
+// A model file whose name is not UTF-8 (Latin-1, as old archives have them) prints: the name
+// goes into job.json with its bad byte replaced, where writing the manifest used to throw at
+// the very end of the job ("internal error: invalid UTF-8 byte").
+TEST(DirectPrint, ModelNameThatIsNotUtf8Prints) {
+  testing::TempDir dir;
+  std::string log;
+  ASSERT_EQ(
+      testing::run_unscatter("demo-model --out '" + (dir.path / "model").string() + "'", &log), 0)
+      << log;
+  const fs::path latin1 = dir.path / "model" / "d\xe9mo.obj";  // "démo" in Latin-1
+  fs::copy_file(dir.path / "model" / "demo.obj", latin1);
+  const fs::path out = dir.path / "job";
+  ASSERT_EQ(testing::run_unscatter("print '" + latin1.string() +
+                                       "' --up z --size-mm 4 --mode direct --quiet --out '" +
+                                       out.string() + "'",
+                                   &log),
+            0)
+      << log;
+  const nlohmann::json job = nlohmann::json::parse(testing::read_file(out / "job.json"));
+  EXPECT_NE(job.dump().find("d\xef\xbf\xbdmo.obj"), std::string::npos) << job.dump();
+  EXPECT_GE(testing::slice_files(out).size(), 10u);
+}
+
 }  // namespace
 }  // namespace unscatter
