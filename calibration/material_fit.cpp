@@ -325,12 +325,11 @@ MaterialFit fit_materials(const PrinterProfile& profile,
   const double prior = 1.0 / (options.prior_log_sd * options.prior_log_sd);
   const std::array<LogCoefficients, kMixingMaterials> theta0 = theta;
   std::vector<glm::dvec3> current(measured.size(), glm::dvec3(0.0));
-  const int steps_per_sweep = kFittedMaterials;
   int first_sweep = 0, first_step = 0;
   if (options.resume) {
     const MaterialFitState& r = *options.resume;
     if (r.current.size() != measured.size() || r.sweeps_done < 0 ||
-        r.sweeps_done >= options.sweeps || r.steps_done < 0 || r.steps_done > steps_per_sweep ||
+        r.sweeps_done >= options.sweeps || r.steps_done < 0 || r.steps_done > kFittedMaterials ||
         r.mean_de00.size() != size_t(r.sweeps_done))
       throw InputError("material fit: the state to resume is not one of this fit's (" +
                        std::to_string(r.current.size()) + " patches, sweep " +
@@ -343,7 +342,7 @@ MaterialFit fit_materials(const PrinterProfile& profile,
     fit.mean_de00 = r.mean_de00;
     // Only materials stepped before: the others still hold the base's own values, which a trip
     // through the logarithm would change in the last bit.
-    for (int i = 0; i < steps_per_sweep; ++i)
+    for (int i = 0; i < kFittedMaterials; ++i)
       if (first_sweep > 0 || i < first_step) {
         const MaterialRole role = kFitted[i];
         theta[size_t(role)] = {r.log_sigma_a[size_t(role)], r.log_sigma_s[size_t(role)]};
@@ -367,10 +366,10 @@ MaterialFit fit_materials(const PrinterProfile& profile,
     char stage[48];
     std::snprintf(stage, sizeof stage, "fit materials, sweep %d/%d", sweep + 1, options.sweeps);
     interrupter.start(stage);
-    for (int step = sweep == first_sweep ? first_step : 0; step < steps_per_sweep; ++step) {
+    for (int step = sweep == first_sweep ? first_step : 0; step < kFittedMaterials; ++step) {
       const MaterialRole role = kFitted[step];
-      quiet.set_percent(100 * step / steps_per_sweep);
-      if (interrupter.wasInterrupted(100 * step / steps_per_sweep))
+      quiet.set_percent(100 * step / kFittedMaterials);
+      if (interrupter.wasInterrupted(100 * step / kFittedMaterials))
         throw CancelledError("material fit cancelled");
       std::vector<size_t> patches;
       for (size_t p : fitted_patches)

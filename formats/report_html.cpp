@@ -9,6 +9,7 @@
 
 #include "core/common/error.h"
 #include "formats/gltf_writer.h"
+#include "formats/json_text.h"
 
 namespace fs = std::filesystem;
 
@@ -88,12 +89,6 @@ std::string coord(double v) {
 }
 std::string label_number(double v) {
   return number(v, std::chars_format::general, 4);
-}
-
-/// A JSON value as text; invalid UTF-8 in strings is replaced rather than thrown on, since a
-/// report must not fail over a file name in the settings.
-std::string dump(const nlohmann::json& value, int indent) {
-  return value.dump(indent, ' ', false, nlohmann::json::error_handler_t::replace);
 }
 
 /// The on-page size of an image: see kTargetDisplaySize.
@@ -317,16 +312,16 @@ void append_settings(std::string& html, const nlohmann::json& settings) {
       html += "<dt>" + escape(key) + "</dt><dd>";
       if (value.is_string())
         html += escape(value.get<std::string>());
-      else if (value.is_structured() && dump(value, -1).size() > 60)
-        html += "<pre>" + escape(dump(value, 2)) + "</pre>";
+      else if (value.is_structured() && json_text(value).size() > 60)
+        html += "<pre>" + escape(json_text(value, 2)) + "</pre>";
       else
-        html += escape(dump(value, -1));
+        html += escape(json_text(value));
       html += "</dd>\n";
     }
-    html += "</dl>\n<details><summary>as JSON</summary><pre>" + escape(dump(settings, 2)) +
+    html += "</dl>\n<details><summary>as JSON</summary><pre>" + escape(json_text(settings, 2)) +
             "</pre></details>\n";
   } else {
-    html += "<pre>" + escape(dump(settings, 2)) + "</pre>\n";
+    html += "<pre>" + escape(json_text(settings, 2)) + "</pre>\n";
   }
   html += "</section>\n";
 }
